@@ -1,0 +1,44 @@
+"""``cslam``: the headless commands. Each sub-command lives in its own module."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import CslamError
+from . import maps, run
+
+COMMANDS = (run, maps)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse already exits 2 on bad options; keep its message to one clear line."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="cslam",
+        description="Headless C-SLAM simulator: run simulations, check and generate maps.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for module in COMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except CslamError as err:
+        print(f"cslam {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""A robot's (or merged group's) map in its own frame (thesis §4.2.4, SPEC "Robots and local maps").
+
+The map is an int8 array that always spans exactly the known extent; it grows by
+whole rows and columns. Frame coordinates are relative to the start cell of the
+robot whose frame this is: frame (0, 0) sits at array index ``origin``.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+# Cell codes. Landmark values (visited cells) are the non-negative codes.
+UNKNOWN = -3  #: the thesis's 'C'
+YELLOW = -2  #: the thesis's 'B': known free, not yet visited
+WALL = -1  #: the thesis's 'A'
+
+_ids = itertools.count()
+
+
+def is_free_code(code: int) -> bool:
+    return code == YELLOW or code >= 0
+
+
+def informative(grid: np.ndarray) -> np.ndarray:
+    """Cells that can agree in matching: walls and landmark values."""
+    return grid >= WALL
+
+
+def free_mask(grid: np.ndarray) -> np.ndarray:
+    return (grid == YELLOW) | (grid >= 0)
+
+
+class LocalMap:
+    """Growable grid of cell codes with a frame origin and a change counter.
+
+    ``version`` changes on every write, so matchers and planners can cache
+    per (``uid``, ``version``).
+    """
+
+    __slots__ = ("grid", "origin", "version", "yellow", "uid", "_flat")
+
+    def __init__(self, grid: np.ndarray, origin: tuple[int, int]):
+        self.grid = np.ascontiguousarray(grid, dtype=np.int8)
+        self.origin = (int(origin[0]), int(origin[1]))
+        self.version = 0
+        self.yellow = int(np.count_nonzero(self.grid == YELLOW))
+        self.uid = next(_ids)
+        self._flat: tuple[int, list[int]] | None = None
+
+    @classmethod
+    def initial(cls) -> LocalMap:
+        """The 3x3 all-unknown block around a robot at frame (0, 0), before it senses."""
+        return cls(np.full((3, 3), UNKNOWN, dtype=np.int8), (1, 1))
+
+    def copy(self) -> LocalMap:
+        return LocalMap(self.grid.copy(), self.origin)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.grid.shape  # type: ignore[return-value]
+
+    def frame_bounds(self) -> tuple[int, int, int, int]:
+        """(top, left, bottom, right) in frame coordinates, bottom/right exclusive."""
+        h, w = self.grid.shape
+        top, left = -self.origin[0], -self.origin[1]
+        return top, left, top + h, left + w
+
+    def get(self, row: int, col: int) -> int:
+        """Code at frame (row, col); unknown outside the known extent."""
+        r, c = row + self.origin[0], col + self.origin[1]
+        h, w = self.grid.shape
+        if 0 <= r < h and 0 <= c < w:
+            return int(self.grid[r, c])
+        return UNKNOWN
+
+    def set(self, row: int, col: int, code: int) -> None:
+        r, c = row + self.origin[0], col + self.origin[1]
+        h, w = self.grid.shape
+        if not (0 <= r < h and 0 <= c < w):
+            self._grow_to(row, col)
+            r, c = row + self.origin[0], col + self.origin[1]
+        old = int(self.grid[r, c])
+        if old == code:
+            return
+        self.grid[r, c] = code
+        self.yellow += (code == YELLOW) - (old == YELLOW)
+        self.version += 1
+
+    def _grow_to(self, row: int, col: int) -> None:
+        top, left, bottom, right = self.frame_bounds()
+        ntop, nleft = min(top, row), min(left, col)
+        nbottom, nright = max(bottom, row + 1), max(right, col + 1)
+        grid = np.full((nbottom - ntop, nright - nleft), UNKNOWN, dtype=np.int8)
+        grid[top - ntop : bottom - ntop, left - nleft : right - nleft] = self.grid
+        self.grid = grid
+        self.origin = (-ntop, -nleft)
+        self.version += 1
+
+    def flat(self) -> list[int]:
+        """The grid as a flat Python list, cached per version (fast scalar reads for searches)."""
+        if self._flat is None or self._flat[0] != self.version:
+            self._flat = (self.version, self.grid.ravel().tolist())
+        return self._flat[1]
+
+    def known_cells(self) -> int:
+        return int(np.count_nonzero(self.grid != UNKNOWN))

@@ -1,0 +1,227 @@
+"""Window matching between two local maps (thesis §4.2.6, SPEC "Matching").
+
+Definition: every WS x WS window fully inside map A is compared with every
+WS x WS window fully inside map B; a cell pair agrees when both cells are
+informative (wall or landmark value) and equal. The best pair wins, ties going
+to the first in row-major order of A's window, then of B's.
+
+A window pair (A at (i, j), B at (k, l)) implies the translation
+t = (i - k, j - l) carrying B's array indices onto A's. For one translation the
+scores of all its window pairs are box sums of one agreement image, so we
+evaluate translations, not window pairs. On larger maps a cheap upper bound
+first discards translations that cannot win: the agreement summed over the
+whole overlap, computed for every translation at once by FFT correlation of
+the per-code indicator images.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+
+from .local_map import UNKNOWN, WALL
+
+#: above this many (translation x cell) comparisons, prune translations by the FFT bound
+DENSE_LIMIT = 60_000
+#: above this many (window pair x cell) comparisons, match by translation instead
+PAIR_LIMIT = 2_000_000
+#: translations evaluated per batch (bounds memory on large maps)
+BATCH = 512
+
+
+@dataclass(frozen=True)
+class Match:
+    """The best window pair: top-left array indices in A and in B, and its agreeing cells."""
+
+    agree: int
+    ws: int
+    a_window: tuple[int, int]
+    b_window: tuple[int, int]
+
+    @property
+    def percent(self) -> float:
+        return 100.0 * self.agree / (self.ws * self.ws)
+
+    @property
+    def shift(self) -> tuple[int, int]:
+        """Array translation: B's cell (r, c) lies on A's cell (r + dr, c + dc)."""
+        return (self.a_window[0] - self.b_window[0], self.a_window[1] - self.b_window[1])
+
+
+def required_agree(ap: float, ws: int) -> int:
+    """Fewest agreeing cells whose percentage reaches AP (exact, no float rounding at the edge)."""
+    need = int(np.ceil(ap * ws * ws / 100.0 - 1e-9))
+    while need > 0 and (need - 1) * 100 >= ap * ws * ws:
+        need -= 1
+    while need * 100 < ap * ws * ws:
+        need += 1
+    return need
+
+
+@dataclass(frozen=True)
+class Windows:
+    """A map's WS x WS windows that hold at least ``need`` informative cells, in row-major order.
+
+    Only such windows can reach ``need`` agreeing cells, so a matcher needing AP
+    compares these alone. Built once per map version and reused for every pair.
+    """
+
+    positions: np.ndarray  #: (n, 2) top-left array indices
+    cells: np.ndarray  #: (n, ws * ws) the windows' codes
+    ws: int
+    need: int
+
+
+def max_informative_window(grid: np.ndarray, ws: int) -> int:
+    """Most informative cells in any WS x WS window: an upper bound on any match score."""
+    if min(grid.shape) < ws:
+        return 0
+    return int(_box_sums((grid >= WALL)[None], ws).max())
+
+
+def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
+    """The windows of ``grid`` that could take part in a match of ``need`` agreeing cells."""
+    if min(grid.shape) < ws:
+        return Windows(np.zeros((0, 2), np.intp), np.zeros((0, ws * ws), np.int8), ws, need)
+    counts = _box_sums((grid >= WALL)[None], ws)[0]
+    rows, cols = np.nonzero(counts >= max(need, 1))
+    cells = sliding_window_view(grid, (ws, ws))[rows, cols].reshape(len(rows), ws * ws)
+    return Windows(np.stack([rows, cols], axis=1), cells, ws, need)
+
+
+def best_match(
+    a: np.ndarray,
+    b: np.ndarray,
+    ws: int,
+    min_agree: int = 0,
+    windows: tuple[Windows, Windows] | None = None,
+) -> Match | None:
+    """The best window pair of SPEC's definition, or None.
+
+    None when either map is smaller than WS x WS, or when the best pair has fewer
+    than ``min_agree`` agreeing cells (so callers needing AP can skip work).
+    ``windows`` may pass both maps' ``candidate_windows`` for ``min_agree``, cached.
+    """
+    if min(*a.shape, *b.shape) < ws:
+        return None
+    if min_agree >= 1:
+        if windows is None:
+            windows = candidate_windows(a, ws, min_agree), candidate_windows(b, ws, min_agree)
+        wa, wb = windows
+        if len(wa.cells) == 0 or len(wb.cells) == 0:
+            return None
+        if len(wa.cells) * len(wb.cells) * ws * ws <= PAIR_LIMIT:
+            return best_window_pair(wa, wb)
+    return best_by_translation(a, b, ws, min_agree)
+
+
+def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
+    """Compare candidate windows pairwise; the first best in (A, B) row-major order wins."""
+    if len(wa.cells) == 0 or len(wb.cells) == 0:
+        return None
+    informative = wa.cells >= WALL
+    scores = ((wa.cells[:, None, :] == wb.cells[None, :, :]) & informative[:, None, :]).sum(
+        axis=2, dtype=np.int32
+    )
+    flat = int(scores.argmax())
+    ia, ib = divmod(flat, scores.shape[1])
+    agree = int(scores[ia, ib])
+    if agree < max(wa.need, wb.need):
+        return None
+    pa, pb = wa.positions[ia], wb.positions[ib]
+    return Match(agree, wa.ws, (int(pa[0]), int(pa[1])), (int(pb[0]), int(pb[1])))
+
+
+def best_by_translation(a: np.ndarray, b: np.ndarray, ws: int, min_agree: int = 0) -> Match | None:
+    """Exact best over all translations; on large maps, prune by the FFT overlap bound."""
+    ha, wa = a.shape
+    views = _aligned_views(a, b, ws)
+    n_r, n_c = views.shape[:2]
+    if n_r * n_c * ha * wa <= DENSE_LIMIT:
+        return _evaluate(a, b, views, np.arange(n_r * n_c), ws, min_agree)
+    bound = _overlap_totals(a, b, ws).ravel()
+    order = np.argsort(-bound, kind="stable")
+    probe = _evaluate(a, b, views, order[: BATCH // 8], ws, 0)
+    floor = max(min_agree, probe.agree if probe else 0)
+    return _evaluate(a, b, views, np.flatnonzero(bound >= floor), ws, min_agree)
+
+
+def _aligned_views(a: np.ndarray, b: np.ndarray, ws: int) -> np.ndarray:
+    """views[o_r, o_c] is B shifted onto A's array for translation (ha-ws-o_r, wa-ws-o_c)."""
+    ha, wa = a.shape
+    hb, wb = b.shape
+    pr, pc = ha - ws, wa - ws
+    padded = np.full((hb + 2 * pr, wb + 2 * pc), UNKNOWN, dtype=np.int8)
+    padded[pr : pr + hb, pc : pc + wb] = b
+    return sliding_window_view(padded, (ha, wa))
+
+
+def _box_sums(images: np.ndarray, ws: int) -> np.ndarray:
+    """Sum of every WS x WS window of each image in a stack (n, h, w) -> (n, h-ws+1, w-ws+1)."""
+    n, h, w = images.shape
+    c = np.zeros((n, h + 1, w + 1), dtype=np.int32)
+    np.cumsum(images, axis=1, dtype=np.int32, out=c[:, 1:, 1:])
+    np.cumsum(c[:, 1:, 1:], axis=2, out=c[:, 1:, 1:])
+    return c[:, ws:, ws:] - c[:, :-ws, ws:] - c[:, ws:, :-ws] + c[:, :-ws, :-ws]
+
+
+def _evaluate(a, b, views, cand, ws, min_agree) -> Match | None:
+    """Exact best window pair among the candidate translations (flat indices into views)."""
+    ha, wa = a.shape
+    hb, wb = b.shape
+    n_c = views.shape[1]
+    inf_a = a >= WALL
+    best, best_key = -1, None
+    for start in range(0, len(cand), BATCH):
+        o_r, o_c = np.divmod(cand[start : start + BATCH], n_c)
+        dr = (ha - ws - o_r)[:, None, None]
+        dc = (wa - ws - o_c)[:, None, None]
+        scores = _box_sums((views[o_r, o_c] == a) & inf_a, ws)
+        i = np.arange(ha - ws + 1)[None, :, None]
+        j = np.arange(wa - ws + 1)[None, None, :]
+        valid = (i >= dr) & (i - dr <= hb - ws) & (j >= dc) & (j - dc <= wb - ws)
+        scores = np.where(valid, scores, -1)
+        top = int(scores.max())
+        if top < best or top < min_agree:
+            continue
+        t, ii, jj = np.nonzero(scores == top)
+        kk, ll = ii - dr[t, 0, 0], jj - dc[t, 0, 0]
+        first = np.lexsort((ll, kk, jj, ii))[0]
+        key = (int(ii[first]), int(jj[first]), int(kk[first]), int(ll[first]))
+        if top > best or key < best_key:
+            best, best_key = top, key
+    if best_key is None:
+        return None
+    return Match(best, ws, best_key[:2], best_key[2:])
+
+
+def _overlap_totals(a: np.ndarray, b: np.ndarray, ws: int) -> np.ndarray:
+    """Agreeing cells over the whole overlap, per translation, laid out like the views."""
+    ha, wa = a.shape
+    hb, wb = b.shape
+    shape = (_fft_size(ha + hb - 1), _fft_size(wa + wb - 1))
+    codes = np.intersect1d(np.unique(a[a >= WALL]), np.unique(b[b >= WALL]))
+    spectrum = np.zeros((shape[0], shape[1] // 2 + 1), dtype=np.complex128)
+    for code in codes:
+        fa = np.fft.rfft2(a == code, shape)
+        fb = np.fft.rfft2(b == code, shape)
+        spectrum += fa * np.conj(fb)
+    corr = np.rint(np.fft.irfft2(spectrum, shape)).astype(np.int32)
+    dr = ha - ws - np.arange(ha + hb - 2 * ws + 1)
+    dc = wa - ws - np.arange(wa + wb - 2 * ws + 1)
+    return corr[np.ix_(dr % shape[0], dc % shape[1])]
+
+
+def _fft_size(n: int) -> int:
+    """A size >= n with only small prime factors (fast FFT)."""
+    size = n
+    while True:
+        m = size
+        for p in (2, 3, 5):
+            while m % p == 0:
+                m //= p
+        if m == 1:
+            return size
+        size += 1

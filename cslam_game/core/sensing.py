@@ -1,0 +1,46 @@
+"""What a robot learns on a cell (thesis §4.2.4, SPEC "Sensing on a cell").
+
+The robot sees which of its four true neighbours are free. Each neighbour becomes
+wall or (if not yet visited) yellow, and its own cell gets its landmark value. A
+robot trusts its own eyes: a contradiction with its map (only possible after a
+wrong merge) is overwritten and counted as one inconsistency per cell.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .directions import DIRECTIONS
+from .landmarks import MASK_BITS
+from .local_map import WALL, YELLOW, LocalMap
+from .world import WorldMap
+
+
+def sense(
+    world: WorldMap,
+    true_pos: tuple[int, int],
+    local: LocalMap,
+    frame_pos: tuple[int, int],
+    values: np.ndarray,
+) -> int:
+    """Write one observation into ``local``; return the number of contradicted cells."""
+    (tr, tc), (fr, fc) = true_pos, frame_pos
+    mask = 0
+    inconsistencies = 0
+    for (dr, dc), bit in zip(DIRECTIONS, MASK_BITS):
+        known = local.get(fr + dr, fc + dc)
+        if world.is_free(tr + dr, tc + dc):
+            mask |= bit
+            if known == WALL:
+                inconsistencies += 1
+            if known < YELLOW or known == WALL:  # unknown or contradicted
+                local.set(fr + dr, fc + dc, YELLOW)
+        elif known != WALL:
+            inconsistencies += known >= YELLOW  # map said free
+            local.set(fr + dr, fc + dc, WALL)
+    value = int(values[mask])
+    known = local.get(fr, fc)
+    if known != value:
+        inconsistencies += known == WALL or known >= 0
+        local.set(fr, fc, value)
+    return inconsistencies

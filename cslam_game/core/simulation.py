@@ -1,0 +1,297 @@
+"""The step loop (thesis §4.2, SPEC "One step" and "End of a run").
+
+Every step: all robots plan on their maps as they stand, move together in the
+true world, sense and build their maps, communicate, then matching and merging
+repeat over the unmerged groups until a full pass merges nothing. The run ends
+when some map holds no yellow field, or at the safety cap.
+
+The simulator knows the truth only to move robots, to feed their sensors and to
+audit the result (merge labels, map accuracy); no robot decision reads it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..config import SimConfig
+from .directions import DIRECTIONS, Heading
+from .landmarks import table, true_landmarks
+from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
+from .matching import Match, Windows, best_match, candidate_windows, required_agree
+from .merging import frame_offset, merge
+from .planning import plan_thesis
+from .result import MergeRecord, RunResult
+from .sensing import sense
+from .world import WorldMap
+
+
+@dataclass
+class Robot:
+    """A robot's true state (for the simulator) and its pose in its group's frame."""
+
+    index: int  #: 0-based; robots are numbered index + 1 for people
+    start: tuple[int, int]
+    pos: tuple[int, int]
+    frame_pos: tuple[int, int] = (0, 0)
+    heading: Heading = Heading.N
+    trail: list[tuple[int, int]] = field(default_factory=list)
+
+
+@dataclass
+class Group:
+    """Robots sharing one map; the frame is that of the lowest-numbered member (``key``)."""
+
+    members: list[int]
+    map: LocalMap
+
+    @property
+    def key(self) -> int:
+        return self.members[0]
+
+
+class Simulation:
+    """A steppable run. The game steps it; ``simulate`` runs it to the end."""
+
+    def __init__(self, config: SimConfig, world: WorldMap | None = None):
+        self.config = config
+        self.world = world if world is not None else config.load_world()
+        self.values = table(config.landmarks)
+        self.need = required_agree(config.ap, config.ws)
+        free = self.world.free_cells
+        self.max_steps = config.max_steps if config.max_steps is not None else 50 * free + 100
+        self.rng = np.random.default_rng(config.seed)
+        starts = choose_starts(self.world, config, self.rng)
+        self.robots = [Robot(i, s, s, trail=[s]) for i, s in enumerate(starts)]
+        self.groups = [Group([r.index], LocalMap.initial()) for r in self.robots]
+        self.step_count = 0
+        self.finished = False
+        self.explored = False
+        self.merges: list[MergeRecord] = []
+        self.refused_merges = 0
+        self.inconsistencies = 0
+        self.match_s = 0.0
+        self.elapsed_s = 0.0
+        self._match_cache: dict[tuple[int, int], tuple[tuple, Match | None]] = {}
+        self._window_cache: dict[int, tuple[int, Windows]] = {}
+        t0 = time.perf_counter()
+        for robot in self.robots:
+            self._sense(robot)
+        self._match_and_merge()
+        self._check_end()
+        self.elapsed_s += time.perf_counter() - t0
+
+    # -- the step ---------------------------------------------------------------
+
+    def step(self) -> None:
+        """One move round for every robot, then map building, matching and merging."""
+        if self.finished:
+            return
+        t0 = time.perf_counter()
+        moves = [self._plan(robot) for robot in self.robots]
+        for robot, move in zip(self.robots, moves):
+            self._move(robot, move)
+        for robot in self.robots:
+            self._sense(robot)
+        self._communicate()
+        self._match_and_merge()
+        self.step_count += 1
+        self._check_end()
+        self.elapsed_s += time.perf_counter() - t0
+
+    def run(self) -> RunResult:
+        while not self.finished:
+            self.step()
+        return self.result()
+
+    def group_of(self, robot: int) -> Group:
+        for group in self.groups:
+            if robot in group.members:
+                return group
+        raise KeyError(robot)
+
+    def _plan(self, robot: Robot) -> Heading | None:
+        return plan_thesis(self.group_of(robot.index).map, robot.frame_pos, robot.heading)
+
+    def _move(self, robot: Robot, move: Heading | None) -> None:
+        """Move in the true world; a move into a true wall fails (sensing records the wall)."""
+        if move is None:
+            return
+        dr, dc = DIRECTIONS[move]
+        target = (robot.pos[0] + dr, robot.pos[1] + dc)
+        if not self.world.is_free(*target):
+            return
+        robot.pos = target
+        robot.frame_pos = (robot.frame_pos[0] + dr, robot.frame_pos[1] + dc)
+        robot.heading = move
+        robot.trail.append(target)
+
+    def _sense(self, robot: Robot) -> None:
+        local = self.group_of(robot.index).map
+        self.inconsistencies += sense(self.world, robot.pos, local, robot.frame_pos, self.values)
+
+    def _communicate(self) -> None:
+        """Ideal communication (thesis assumption 5): every robot reaches every other."""
+
+    # -- matching and merging ----------------------------------------------------
+
+    def _match_and_merge(self) -> None:
+        merged = True
+        while merged:
+            merged = False
+            for ga, gb in self.unmerged_pairs():
+                match = self._match(ga, gb)
+                if match is not None and self._try_merge(ga, gb, match):
+                    merged = True
+                    break
+
+    def unmerged_pairs(self) -> list[tuple[Group, Group]]:
+        gs = self.groups
+        return [(gs[i], gs[j]) for i in range(len(gs)) for j in range(i + 1, len(gs))]
+
+    def _match(self, ga: Group, gb: Group) -> Match | None:
+        """The best window pair if it reaches AP, cached while neither map changes."""
+        key = (ga.key, gb.key)
+        stamp = (ga.map.uid, ga.map.version, gb.map.uid, gb.map.version)
+        cached = self._match_cache.get(key)
+        if cached is not None and cached[0] == stamp:
+            return cached[1]
+        t0 = time.perf_counter()
+        windows = (self._windows(ga.map), self._windows(gb.map))
+        match = best_match(ga.map.grid, gb.map.grid, self.config.ws, self.need, windows)
+        self.match_s += time.perf_counter() - t0
+        self._match_cache[key] = (stamp, match)
+        return match
+
+    def _windows(self, local: LocalMap) -> Windows:
+        """The map's candidate windows for AP, rebuilt only when the map changed."""
+        cached = self._window_cache.get(local.uid)
+        if cached is None or cached[0] != local.version:
+            cached = (local.version, candidate_windows(local.grid, self.config.ws, self.need))
+            self._window_cache[local.uid] = cached
+        return cached[1]
+
+    def _try_merge(self, ga: Group, gb: Group, match: Match) -> bool:
+        offset = frame_offset(ga.map, gb.map, match.shift)
+        joined = merge(ga.map, gb.map, offset)
+        if joined is None:
+            self.refused_merges += 1
+            return False
+        true_offset = tuple(
+            np.subtract(self.robots[gb.key].start, self.robots[ga.key].start).tolist()
+        )
+        window_a = _frame_of(ga.map, match.a_window)
+        window_b = _frame_of(gb.map, match.b_window)
+        self.merges.append(
+            MergeRecord(
+                step=self.step_count,
+                robots=(ga.key + 1, gb.key + 1),
+                percent=match.percent,
+                offset=offset,
+                correct=offset == true_offset,
+                members=(
+                    tuple(m + 1 for m in ga.members),
+                    tuple(m + 1 for m in gb.members),
+                ),
+                window_a=window_a,
+                window_b=window_b,
+            )
+        )
+        for index in gb.members:
+            robot = self.robots[index]
+            robot.frame_pos = (robot.frame_pos[0] + offset[0], robot.frame_pos[1] + offset[1])
+        ga.members = sorted(ga.members + gb.members)
+        ga.map = joined
+        self.groups.remove(gb)
+        return True
+
+    # -- the end -----------------------------------------------------------------
+
+    def _check_end(self) -> None:
+        if any(g.map.yellow == 0 for g in self.groups):
+            self.finished, self.explored = True, True
+        elif self.step_count >= self.max_steps:
+            self.finished = True
+
+    def finishing_group(self) -> Group:
+        """The first group whose map has no yellow field; robot 1's group at the cap."""
+        for group in self.groups:
+            if group.map.yellow == 0:
+                return group
+        return self.group_of(0)
+
+    def result(self) -> RunResult:
+        n, free = len(self.robots), self.world.free_cells
+        return RunResult(
+            steps=self.step_count,
+            explored=self.explored,
+            all_merged=len(self.groups) == 1,
+            robots=n,
+            ws=self.config.ws,
+            ap=self.config.ap,
+            seed=self.config.seed,
+            map=self.world.name,
+            free_cells=free,
+            lower_bound=math.ceil((free - n) / n),
+            merges=tuple(self.merges),
+            wrong_merges=sum(not m.correct for m in self.merges),
+            inconsistencies=self.inconsistencies,
+            map_accuracy=self.map_accuracy(self.finishing_group()),
+            elapsed_s=self.elapsed_s,
+            match_s=self.match_s,
+            starts=tuple(r.start for r in self.robots),
+            refused_merges=self.refused_merges,
+        )
+
+    def map_accuracy(self, group: Group) -> float:
+        """Share of the map's known cells that agree with the truth, placed by the key's start."""
+        return map_accuracy(
+            group.map, self.robots[group.key].start, self.world, self.config.landmarks
+        )
+
+
+def _frame_of(local: LocalMap, index: tuple[int, int]) -> tuple[int, int]:
+    return (index[0] - local.origin[0], index[1] - local.origin[1])
+
+
+def map_accuracy(
+    local: LocalMap, anchor: tuple[int, int], world: WorldMap, table_name: str
+) -> float:
+    """SPEC's ``map_accuracy``: wall on wall, yellow on free, the true landmark on a landmark."""
+    rows, cols = np.nonzero(local.grid != UNKNOWN)
+    if rows.size == 0:
+        return 1.0
+    codes = local.grid[rows, cols]
+    true_r = rows - local.origin[0] + anchor[0]
+    true_c = cols - local.origin[1] + anchor[1]
+    h, w = world.shape
+    inside = (true_r >= 0) & (true_r < h) & (true_c >= 0) & (true_c < w)
+    truth = np.full(codes.shape, WALL, dtype=np.int8)
+    values = true_landmarks(world.free, table_name)
+    truth[inside] = values[true_r[inside], true_c[inside]]
+    ok = np.where(
+        codes == WALL,
+        truth == WALL,
+        np.where(codes == YELLOW, truth != WALL, codes == truth),
+    )
+    return float(ok.mean())
+
+
+def choose_starts(world: WorldMap, config: SimConfig, rng: np.random.Generator):
+    """Given starts, else the map's markers for their robots and random distinct free cells."""
+    if config.starts is not None:
+        return list(config.starts)
+    fixed = {i: world.markers[i + 1] for i in range(config.robots) if i + 1 in world.markers}
+    taken = set(fixed.values())
+    pool = [cell for cell in world.free_list() if cell not in taken]
+    drawn = rng.choice(len(pool), size=config.robots - len(fixed), replace=False)
+    drawn_cells = iter(pool[k] for k in drawn.tolist())
+    return [fixed[i] if i in fixed else next(drawn_cells) for i in range(config.robots)]
+
+
+def simulate(config: SimConfig) -> RunResult:
+    """Run one simulation to its end and return its result."""
+    return Simulation(config).run()

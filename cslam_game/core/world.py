@@ -1,0 +1,42 @@
+"""The true world: a grid of wall and free cells (SPEC "World").
+
+Only the simulator sees it; robots learn it through ``sensing``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class WorldMap:
+    """A validated true map. ``free[r, c]`` is True on free cells; outside the grid is wall."""
+
+    free: np.ndarray
+    name: str = "map"
+    #: fixed start cells from the map file's digit markers: robot number (1-9) -> (row, col)
+    markers: dict[int, tuple[int, int]] = field(default_factory=dict)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.free.shape  # type: ignore[return-value]
+
+    @property
+    def free_cells(self) -> int:
+        return int(self.free.sum())
+
+    def is_free(self, row: int, col: int) -> bool:
+        h, w = self.free.shape
+        return 0 <= row < h and 0 <= col < w and bool(self.free[row, col])
+
+    def free_list(self) -> list[tuple[int, int]]:
+        """Free cells in row-major order (the order seeded start draws index into)."""
+        rows, cols = np.nonzero(self.free)
+        return list(zip(rows.tolist(), cols.tolist()))
+
+    def alleys_only(self) -> bool:
+        """True when no 2x2 block is entirely free (the thesis's assumption 6)."""
+        f = self.free
+        return not bool((f[:-1, :-1] & f[1:, :-1] & f[:-1, 1:] & f[1:, 1:]).any())
