@@ -1,0 +1,87 @@
+"""Command-line options shared by every front end that builds a ``SimConfig``."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..config import SimConfig, parse_starts
+from ..core import landmarks, planning
+
+DEFAULTS = SimConfig()
+
+
+def add_sim_options(parser: argparse.ArgumentParser) -> None:
+    """The options of one run: map, robots, WS, AP, seed, starts, strategy, landmarks, cap."""
+    g = parser.add_argument_group("simulation")
+    g.add_argument(
+        "--map",
+        default=DEFAULTS.map,
+        help="map name in maps/ (see 'cslam maps list') or path to a map file "
+        f"(default {DEFAULTS.map})",
+    )
+    g.add_argument(
+        "--robots",
+        type=int,
+        default=DEFAULTS.robots,
+        help=f"number of robots, 1 to the map's free cells (default {DEFAULTS.robots})",
+    )
+    g.add_argument(
+        "--ws",
+        type=int,
+        default=DEFAULTS.ws,
+        help=f"window size WS: matching compares WS x WS windows, >= 2 (default {DEFAULTS.ws})",
+    )
+    g.add_argument(
+        "--ap",
+        type=float,
+        default=DEFAULTS.ap,
+        help="acceptance percentage AP, 0-100: a match must agree on at least AP %% "
+        f"of a window (default {DEFAULTS.ap:g})",
+    )
+    g.add_argument(
+        "--seed",
+        type=int,
+        default=DEFAULTS.seed,
+        help=f"random seed for the start cells (default {DEFAULTS.seed})",
+    )
+    g.add_argument(
+        "--starts",
+        metavar='"R,C;R,C"',
+        help="fixed start cells, one row,col per robot separated by ';' "
+        "(default: the map's markers, then random by seed)",
+    )
+    g.add_argument(
+        "--strategy",
+        default=DEFAULTS.strategy,
+        choices=planning.STRATEGIES,
+        help=f"exploration strategy (default {DEFAULTS.strategy})",
+    )
+    g.add_argument(
+        "--landmarks",
+        default=DEFAULTS.landmarks,
+        choices=sorted(landmarks.TABLES),
+        help="landmark value table: thesis (Table 4.1) or mask16 (16 values) "
+        f"(default {DEFAULTS.landmarks})",
+    )
+    g.add_argument(
+        "--max-steps",
+        type=int,
+        default=None,
+        help="safety cap on steps (default 50 x free cells + 100)",
+    )
+
+
+def config_from_args(args: argparse.Namespace) -> SimConfig:
+    """Build the run's ``SimConfig``; bad values raise ConfigError (exit 2 in the CLI)."""
+    starts = parse_starts(args.starts) if args.starts else None
+    return SimConfig(
+        map=args.map,
+        robots=args.robots,
+        ws=args.ws,
+        ap=args.ap,
+        seed=args.seed,
+        starts=starts,
+        strategy=args.strategy,
+        landmarks=args.landmarks,
+        max_steps=args.max_steps,
+    )

@@ -1,0 +1,51 @@
+"""``cslam run``: one headless simulation, printed as a summary or as JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..core.result import RunResult
+from ..core.simulation import simulate
+from .options import add_sim_options, config_from_args
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "run",
+        help="run one simulation headless",
+        description="Run one simulation to its end and print what happened. "
+        "Defaults are the thesis's experiment: 5 robots, WS 5, AP 80.",
+    )
+    add_sim_options(p)
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    result = simulate(config_from_args(args))
+    print(json.dumps(result.to_dict()) if args.json else summary(result))
+    return 0
+
+
+def summary(r: RunResult) -> str:
+    """A few lines a person reads at a glance."""
+    ended = (
+        f"explored in {r.steps} steps"
+        if r.explored
+        else f"NOT explored: stopped at the cap, {r.steps} steps"
+    )
+    lines = [
+        f"{r.map}: {r.free_cells} free cells, {r.robots} robots, WS {r.ws}, AP {r.ap:g}, seed {r.seed}",
+        f"{ended} (lower bound {r.lower_bound}); all robots merged: {'yes' if r.all_merged else 'no'}",
+        f"merges: {len(r.merges)}, wrong: {r.wrong_merges}; map accuracy {r.map_accuracy:.3f}; "
+        f"inconsistencies: {r.inconsistencies}",
+    ]
+    for m in r.merges:
+        mark = "correct" if m.correct else "WRONG"
+        lines.append(
+            f"  step {m.step:4d}: robots {m.robots[0]} + {m.robots[1]} at {m.percent:.0f}%, "
+            f"offset {m.offset[0]:+d},{m.offset[1]:+d} ({mark})"
+        )
+    lines.append(f"time {r.elapsed_s * 1000:.1f} ms (matching {r.match_s * 1000:.1f} ms)")
+    return "\n".join(lines)
