@@ -1,0 +1,59 @@
+"""Small independent helpers for the tests: truth computed with plain loops."""
+
+from __future__ import annotations
+
+from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW
+from cslam_game.core.mapfile import parse_map
+
+N, E, S, W = 1, 2, 4, 8
+THESIS = {  # SPEC "Landmark values", written out by hand
+    E | W | S: 1, N | W | S: 2, N | E | W: 3, N | E | S: 4,
+    N | E: 5, E | S: 6, S | W: 7, W | N: 8, N | E | S | W: 9,
+}  # fmt: skip
+
+
+def world(text: str, name: str = "test"):
+    return parse_map("\n".join(line.strip() for line in text.strip().splitlines()), name)
+
+
+def free_at(w, r, c) -> bool:
+    h, wd = w.free.shape
+    return 0 <= r < h and 0 <= c < wd and bool(w.free[r, c])
+
+
+def mask_at(w, r, c) -> int:
+    return (
+        N * free_at(w, r - 1, c)
+        + E * free_at(w, r, c + 1)
+        + S * free_at(w, r + 1, c)
+        + W * free_at(w, r, c - 1)
+    )
+
+
+def landmark_at(w, r, c, table="thesis") -> int:
+    m = mask_at(w, r, c)
+    return m if table == "mask16" else THESIS.get(m, 0)
+
+
+def truth_code(w, r, c, table="thesis") -> int:
+    """What a perfect map says about true cell (r, c) once visited."""
+    return landmark_at(w, r, c, table) if free_at(w, r, c) else WALL
+
+
+def assert_map_matches_truth(local, anchor, w, table="thesis", complete=False):
+    """Every known cell agrees with the truth; with complete, every free cell is visited."""
+    h, wd = local.grid.shape
+    for i in range(h):
+        for j in range(wd):
+            code = int(local.grid[i, j])
+            r, c = i - local.origin[0] + anchor[0], j - local.origin[1] + anchor[1]
+            if code == UNKNOWN:
+                continue
+            if code == YELLOW:
+                assert free_at(w, r, c), (r, c)
+                assert not complete
+            else:
+                assert code == truth_code(w, r, c, table), (r, c, code)
+    if complete:
+        for r, c in w.free_list():
+            assert local.get(r - anchor[0], c - anchor[1]) == truth_code(w, r, c, table)

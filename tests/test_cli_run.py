@@ -1,0 +1,91 @@
+"""``cslam run``: output and every bad input (exit 2, one clear line, no traceback)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from cslam_game import SimConfig, simulate
+from cslam_game.cli import main
+
+
+def run_cli(capsys, *argv):
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture
+def bad_map(tmp_path):
+    path = tmp_path / "bad.txt"
+    path.write_text("#####\n#..x#\n#####\n")
+    return path
+
+
+def test_json_output_is_the_api_result(capsys):
+    code, out, err = run_cli(capsys, "run", "--map", "map1", "--seed", "3", "--json")
+    assert code == 0 and err == ""
+    got = json.loads(out)
+    expected = simulate(SimConfig(map="map1", seed=3)).to_dict()
+    for key in ("elapsed_s", "match_s"):
+        got.pop(key), expected.pop(key)
+    assert got == expected
+    assert got["robots"] == 5 and got["ws"] == 5 and got["ap"] == 80.0  # thesis defaults
+
+
+def test_summary_output(capsys):
+    code, out, _ = run_cli(capsys, "run", "--robots", "2", "--seed", "1")
+    assert code == 0
+    assert "map1" in out and "2 robots" in out and "steps" in out
+
+
+def test_starts_option(capsys):
+    code, out, _ = run_cli(capsys, "run", "--robots", "2", "--starts", "1,1;1,3", "--json")
+    assert code == 0 and json.loads(out)["starts"] == [[1, 1], [1, 3]]
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--map", "no_such_map"], "no such map"),
+        (["--map", "/nonexistent/dir/m.txt"], "m.txt"),
+        (["--ws", "1"], "ws must be at least 2"),
+        (["--ws", "five"], "invalid int value"),
+        (["--ap", "150"], "ap must be from 0 to 100"),
+        (["--ap", "-1"], "ap must be from 0 to 100"),
+        (["--ap", "lots"], "invalid float value"),
+        (["--robots", "0"], "robots must be at least 1"),
+        (["--robots", "100000"], "do not fit"),
+        (["--robots", "2", "--starts", "1,1;1"], "not 'row,col'"),
+        (["--robots", "2", "--starts", "1,1;a,b"], "not two whole numbers"),
+        (["--robots", "2", "--starts", "1,1"], "1 start cells given for 2 robots"),
+        (["--robots", "1", "--starts", "500,500"], "outside"),
+        (["--robots", "1", "--starts", "0,0"], "on a wall"),
+        (["--strategy", "magic"], "invalid choice"),
+        (["--landmarks", "magic"], "invalid choice"),
+        (["--max-steps", "-3"], "max_steps must be at least 0"),
+    ],
+)
+def test_bad_input_exits_2_with_clear_message(capsys, args, needle):
+    code, out, err = run_cli(capsys, "run", *args)
+    assert code == 2
+    assert needle in err
+    assert "Traceback" not in err and out == ""
+
+
+def test_bad_map_file_names_file_line_col(capsys, bad_map):
+    code, _, err = run_cli(capsys, "run", "--map", str(bad_map))
+    assert code == 2
+    assert f"{bad_map}:2:4:" in err and "Traceback" not in err
+
+
+def test_console_script_runs():
+    out = subprocess.run(
+        [sys.executable, "-m", "cslam_game.cli", "run", "--robots", "1", "--json"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert json.loads(out.stdout)["robots"] == 1

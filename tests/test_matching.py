@@ -1,0 +1,87 @@
+"""The fast matcher gives exactly SPEC's definition (the plain-loop reference in tests/)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cslam_game.core import matching
+from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW
+from cslam_game.core.matching import best_match, required_agree
+from tests.reference import reference_best_match
+
+CODES = [UNKNOWN, YELLOW, WALL, 0, 1, 2, 5]
+
+
+@st.composite
+def map_pairs(draw, max_side=11):
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    ws = draw(st.integers(2, 5))
+    shapes = [draw(st.integers(2, max_side)) for _ in range(4)]
+    p = rng.dirichlet(np.ones(len(CODES)))
+    a = rng.choice(CODES, size=shapes[:2], p=p).astype(np.int8)
+    b = rng.choice(CODES, size=shapes[2:], p=p).astype(np.int8)
+    if draw(st.booleans()) and min(shapes) >= ws:  # plant a shared patch: a real match
+        h, w = min(shapes[0], shapes[2]), min(shapes[1], shapes[3])
+        b[:h, :w] = a[:h, :w]
+    return a, b, ws
+
+
+def as_tuple(m):
+    return None if m is None else (m.agree, m.a_window, m.b_window)
+
+
+@settings(max_examples=200, deadline=None)
+@given(map_pairs(), st.sampled_from([10**9, 0]))
+def test_best_match_equals_reference(pair, dense_limit):
+    a, b, ws = pair
+    old = matching.DENSE_LIMIT
+    matching.DENSE_LIMIT = dense_limit  # 0 forces the FFT-pruned path
+    try:
+        assert as_tuple(best_match(a, b, ws)) == reference_best_match(a.tolist(), b.tolist(), ws)
+    finally:
+        matching.DENSE_LIMIT = old
+
+
+@settings(max_examples=150, deadline=None)
+@given(map_pairs(), st.floats(0, 100))
+def test_thresholded_match_equals_reference_above_ap(pair, ap):
+    a, b, ws = pair
+    need = required_agree(ap, ws)
+    ref = reference_best_match(a.tolist(), b.tolist(), ws)
+    expected = ref if ref is not None and 100 * ref[0] >= ap * ws * ws else None
+    assert as_tuple(best_match(a, b, ws, need)) == expected
+
+
+def test_larger_maps_use_pruned_paths_and_agree():
+    rng = np.random.default_rng(7)
+    a = rng.choice(CODES, size=(18, 16)).astype(np.int8)
+    b = rng.choice(CODES, size=(15, 19)).astype(np.int8)
+    b[3:12, 4:14] = a[6:15, 2:12]
+    ref = reference_best_match(a.tolist(), b.tolist(), 4)
+    assert as_tuple(best_match(a, b, 4)) == ref
+    assert as_tuple(best_match(a, b, 4, 12)) == (ref if ref[0] >= 12 else None)
+    assert ref[1][0] - ref[2][0] == 3 and ref[1][1] - ref[2][1] == -2  # the planted shift
+
+
+def test_unknown_and_yellow_never_agree():
+    a = np.full((3, 3), UNKNOWN, np.int8)
+    a[1] = YELLOW
+    assert best_match(a, a.copy(), 3).agree == 0
+    a[0] = WALL
+    assert best_match(a, a.copy(), 3).agree == 3
+
+
+def test_maps_smaller_than_window_are_not_matched():
+    a = np.zeros((4, 6), np.int8)
+    assert best_match(a, a, 5) is None
+
+
+@pytest.mark.parametrize(
+    "ap, ws, need", [(80, 5, 20), (80.0, 4, 13), (0, 5, 0), (100, 3, 9), (33.4, 3, 4), (44.4, 3, 4)]
+)
+def test_required_agree(ap, ws, need):
+    assert required_agree(ap, ws) == need
+    assert 100 * need >= ap * ws * ws
+    assert need == 0 or 100 * (need - 1) < ap * ws * ws

@@ -1,0 +1,132 @@
+"""Planning on hand-made local maps (SPEC "Planning")."""
+
+from collections import deque
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cslam_game.core.directions import DIRECTIONS, Heading
+from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
+from cslam_game.core.planning import first_step_to_nearest_yellow, plan_thesis
+
+CODES = {"#": WALL, "y": YELLOW, "?": UNKNOWN, ".": 0}
+
+
+def local_map(text: str) -> tuple[LocalMap, tuple[int, int]]:
+    """'R' marks the robot (a visited cell) at frame (0, 0)."""
+    rows = [line.strip() for line in text.strip().splitlines()]
+    grid = np.array([[CODES.get(ch, 0) for ch in row] for row in rows], dtype=np.int8)
+    (r,), (c,) = np.nonzero(np.array([[ch == "R" for ch in row] for row in rows]))
+    return LocalMap(grid, (int(r), int(c))), (0, 0)
+
+
+def test_prefers_left_then_straight_then_right_then_back():
+    m, pos = local_map("""
+        #y#
+        yRy
+        #y#
+    """)
+    assert plan_thesis(m, pos, Heading.N) == Heading.W  # left of north
+    assert plan_thesis(m, pos, Heading.E) == Heading.N
+    assert plan_thesis(m, pos, Heading.S) == Heading.E
+    assert plan_thesis(m, pos, Heading.W) == Heading.S
+
+
+def test_straight_when_no_left():
+    m, pos = local_map("""
+        #y#
+        #Ry
+        #y#
+    """)
+    assert plan_thesis(m, pos, Heading.N) == Heading.N
+    m, pos = local_map("""
+        ###
+        #Ry
+        #y#
+    """)
+    assert plan_thesis(m, pos, Heading.N) == Heading.E  # right
+    m, pos = local_map("""
+        ###
+        #R#
+        #y#
+    """)
+    assert plan_thesis(m, pos, Heading.N) == Heading.S  # back
+
+
+def test_bfs_goes_to_nearest_yellow():
+    m, pos = local_map("""
+        #######
+        #y....#
+        #.###.#
+        #..R..#
+        ###.###
+        ###.###
+        ###y###
+    """)
+    # nearest yellow: down 3 cells (distance 3) vs up-left (distance 4)
+    assert plan_thesis(m, pos, Heading.N) == Heading.S
+
+
+def test_bfs_tie_broken_n_e_s_w():
+    m, pos = local_map("""
+        ##y##
+        ##.##
+        y.R.y
+        ##.##
+        ##y##
+    """)
+    assert first_step_to_nearest_yellow(m, pos) == Heading.N
+    m.set(-2, 0, 0)
+    assert first_step_to_nearest_yellow(m, pos) == Heading.E
+
+
+def test_bfs_never_walks_through_unknown_or_walls():
+    m, pos = local_map("""
+        ?????
+        ?R?y?
+        ?.#.?
+        ?...?
+    """)
+    assert first_step_to_nearest_yellow(m, pos) == Heading.S
+
+
+def test_nothing_to_explore():
+    m, pos = local_map("""
+        ###
+        #R#
+        ###
+    """)
+    assert plan_thesis(m, pos, Heading.N) is None
+
+
+def reference_first_step(grid, start):
+    """Textbook BFS with parents (expansion N, E, S, W), then walk the path back."""
+    h, w = grid.shape
+    parent = {start: None}
+    queue = deque([start])
+    while queue:
+        cell = queue.popleft()
+        if grid[cell] == YELLOW and cell != start:
+            while parent[cell] != start:
+                cell = parent[cell]
+            d = (cell[0] - start[0], cell[1] - start[1])
+            return Heading(DIRECTIONS.index(d))
+        for dr, dc in DIRECTIONS:
+            nxt = (cell[0] + dr, cell[1] + dc)
+            if 0 <= nxt[0] < h and 0 <= nxt[1] < w and nxt not in parent:
+                if grid[nxt] == YELLOW or grid[nxt] >= 0:
+                    parent[nxt] = cell
+                    queue.append(nxt)
+    return None
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 12), st.integers(3, 12))
+def test_bfs_equals_textbook_bfs(seed, h, w):
+    rng = np.random.default_rng(seed)
+    grid = rng.choice([UNKNOWN, WALL, YELLOW, 0, 3], size=(h, w), p=[0.15, 0.3, 0.1, 0.3, 0.15])
+    start = (int(rng.integers(h)), int(rng.integers(w)))
+    grid[start] = 0
+    m = LocalMap(grid.astype(np.int8), start)
+    assert first_step_to_nearest_yellow(m, (0, 0)) == reference_first_step(grid, start)
