@@ -87,7 +87,9 @@ class SimConfig:
                     f"start {row},{col} of robot {number} is outside the {h}x{w} map {world.name}"
                 )
             if not world.free[row, col]:
-                raise ConfigError(f"start {row},{col} of robot {number} is on a wall of {world.name}")
+                raise ConfigError(
+                    f"start {row},{col} of robot {number} is on a wall of {world.name}"
+                )
         return world
 
     def field_names(self) -> list[str]:

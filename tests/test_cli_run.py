@@ -44,8 +44,8 @@ def test_summary_output(capsys):
 
 
 def test_starts_option(capsys):
-    code, out, _ = run_cli(capsys, "run", "--robots", "2", "--starts", "1,1;1,3", "--json")
-    assert code == 0 and json.loads(out)["starts"] == [[1, 1], [1, 3]]
+    code, out, _ = run_cli(capsys, "run", "--robots", "2", "--starts", "1,1;3,1", "--json")
+    assert code == 0 and json.loads(out)["starts"] == [[1, 1], [3, 1]]
 
 
 @pytest.mark.parametrize(

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .directions import DIRECTIONS
-
 # mask bits in N, E, S, W order (the same order as ``DIRECTIONS``)
 MASK_BITS = (1, 2, 4, 8)
 

@@ -98,11 +98,15 @@ class LocalMap:
         self.origin = (-ntop, -nleft)
         self.version += 1
 
-    def flat(self) -> list[int]:
-        """The grid as a flat Python list, cached per version (fast scalar reads for searches)."""
+    def padded_flat(self) -> tuple[list[int], int]:
+        """The grid with a one-cell unknown border as a flat list, and its row width.
+
+        Cached per version: searches read Python ints with no bounds checks.
+        """
         if self._flat is None or self._flat[0] != self.version:
-            self._flat = (self.version, self.grid.ravel().tolist())
-        return self._flat[1]
+            padded = np.pad(self.grid, 1, constant_values=UNKNOWN)
+            self._flat = (self.version, padded.ravel().tolist())
+        return self._flat[1], self.grid.shape[1] + 2
 
     def known_cells(self) -> int:
         return int(np.count_nonzero(self.grid != UNKNOWN))

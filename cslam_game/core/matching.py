@@ -68,7 +68,8 @@ class Windows:
     compares these alone. Built once per map version and reused for every pair.
     """
 
-    positions: np.ndarray  #: (n, 2) top-left array indices
+    rows: np.ndarray  #: top-left array row of each window
+    cols: np.ndarray  #: top-left array column of each window
     cells: np.ndarray  #: (n, ws * ws) the windows' codes
     ws: int
     need: int
@@ -83,12 +84,16 @@ def max_informative_window(grid: np.ndarray, ws: int) -> int:
 
 def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
     """The windows of ``grid`` that could take part in a match of ``need`` agreeing cells."""
-    if min(grid.shape) < ws:
-        return Windows(np.zeros((0, 2), np.intp), np.zeros((0, ws * ws), np.int8), ws, need)
-    counts = _box_sums((grid >= WALL)[None], ws)[0]
+    h, w = grid.shape
+    informative = grid >= WALL
+    if min(h, w) < ws or np.count_nonzero(informative) < need:
+        none = np.zeros(0, np.intp)
+        return Windows(none, none, np.zeros((0, ws * ws), np.int8), ws, need)
+    counts = _box_sums(informative[None], ws)[0]
     rows, cols = np.nonzero(counts >= max(need, 1))
-    cells = sliding_window_view(grid, (ws, ws))[rows, cols].reshape(len(rows), ws * ws)
-    return Windows(np.stack([rows, cols], axis=1), cells, ws, need)
+    offsets = (np.arange(ws)[:, None] * w + np.arange(ws)[None, :]).ravel()
+    cells = grid.ravel()[(rows * w + cols)[:, None] + offsets]
+    return Windows(rows, cols, cells, ws, need)
 
 
 def best_match(
@@ -130,8 +135,8 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
     agree = int(scores[ia, ib])
     if agree < max(wa.need, wb.need):
         return None
-    pa, pb = wa.positions[ia], wb.positions[ib]
-    return Match(agree, wa.ws, (int(pa[0]), int(pa[1])), (int(pb[0]), int(pb[1])))
+    a_window = (int(wa.rows[ia]), int(wa.cols[ia]))
+    return Match(agree, wa.ws, a_window, (int(wb.rows[ib]), int(wb.cols[ib])))
 
 
 def best_by_translation(a: np.ndarray, b: np.ndarray, ws: int, min_agree: int = 0) -> Match | None:

@@ -8,55 +8,56 @@ the nearest yellow field, neighbours expanded N, E, S, W. Re-planned every step.
 
 from __future__ import annotations
 
-from collections import deque
-
 from .directions import DIRECTIONS, Heading
 from .local_map import YELLOW, LocalMap
 
 STRATEGIES = ("thesis",)
 
-PREFERENCE = (Heading.left, lambda h: h, Heading.right, Heading.back)
+HEADINGS = tuple(Heading)
+#: per heading, the moves in order of preference: left, straight, right, back
+PREFERENCE = {h: (h.left(), h, h.right(), h.back()) for h in Heading}
 
 
 def neighbour_yellow(local: LocalMap, pos: tuple[int, int], heading: Heading) -> Heading | None:
     """The preferred neighbouring yellow field (left, straight, right, back), if any."""
     r, c = pos
-    for turn in PREFERENCE:
-        d = turn(heading)
+    for d in PREFERENCE[heading]:
         dr, dc = DIRECTIONS[d]
         if local.get(r + dr, c + dc) == YELLOW:
-            return Heading(d)
+            return d
     return None
 
 
 def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Heading | None:
     """BFS over known free cells; the first move of the path to the nearest yellow field.
 
+    Each queued cell carries the first move that reached it, so no path is rebuilt.
     Returns None when no yellow field is reachable in the map.
     """
-    flat = local.flat()
-    h, w = local.shape
-    start = (pos[0] + local.origin[0]) * w + pos[1] + local.origin[1]
-    if not (0 <= pos[0] + local.origin[0] < h and 0 <= pos[1] + local.origin[1] < w):
+    flat, width = local.padded_flat()
+    r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
+    if not (0 < r < len(flat) // width - 1 and 0 < c < width - 1):
         return None
-    steps = [(d, dr * w + dc, dr, dc) for d, (dr, dc) in enumerate(DIRECTIONS)]
-    first: dict[int, int] = {start: -1}  # cell -> first move taken from start to reach it
-    queue = deque([start])
-    while queue:
-        cell = queue.popleft()
-        row, col = divmod(cell, w)
-        for d, delta, dr, dc in steps:
-            if not (0 <= row + dr < h and 0 <= col + dc < w):
-                continue
+    start = r * width + c
+    deltas = (-width, 1, width, -1)  # N, E, S, W
+    seen = bytearray(len(flat))
+    seen[start] = 1
+    cells, moves = [start], [-1]
+    i = 0
+    while i < len(cells):  # a yellow is returned when discovered: FIFO order, same as dequeued
+        cell, move = cells[i], moves[i]
+        i += 1
+        for d, delta in enumerate(deltas):
             nxt = cell + delta
-            code = flat[nxt]
-            if nxt in first or not (code == YELLOW or code >= 0):
+            if seen[nxt]:
                 continue
-            move = d if cell == start else first[cell]
+            seen[nxt] = 1
+            code = flat[nxt]
             if code == YELLOW:
-                return Heading(move)
-            first[nxt] = move
-            queue.append(nxt)
+                return HEADINGS[d if move < 0 else move]
+            if code >= 0:
+                cells.append(nxt)
+                moves.append(d if move < 0 else move)
     return None
 
 

@@ -25,12 +25,11 @@ def sense(
 ) -> int:
     """Write one observation into ``local``; return the number of contradicted cells."""
     (tr, tc), (fr, fc) = true_pos, frame_pos
-    mask = 0
+    mask = world.open_masks[tr][tc]
     inconsistencies = 0
     for (dr, dc), bit in zip(DIRECTIONS, MASK_BITS):
         known = local.get(fr + dr, fc + dc)
-        if world.is_free(tr + dr, tc + dc):
-            mask |= bit
+        if mask & bit:
             if known == WALL:
                 inconsistencies += 1
             if known < YELLOW or known == WALL:  # unknown or contradicted

@@ -6,6 +6,7 @@ Only the simulator sees it; robots learn it through ``sensing``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -30,6 +31,21 @@ class WorldMap:
     def is_free(self, row: int, col: int) -> bool:
         h, w = self.free.shape
         return 0 <= row < h and 0 <= col < w and bool(self.free[row, col])
+
+    @cached_property
+    def open_masks(self) -> list[list[int]]:
+        """Per cell, the 4-bit mask of free neighbours (N=1, E=2, S=4, W=8), as nested lists.
+
+        What a robot's sensors report on that cell; precomputed for the step loop.
+        """
+        padded = np.pad(self.free, 1, constant_values=False)
+        masks = (
+            padded[:-2, 1:-1] * 1
+            + padded[1:-1, 2:] * 2
+            + padded[2:, 1:-1] * 4
+            + padded[1:-1, :-2] * 8
+        )
+        return masks.tolist()
 
     def free_list(self) -> list[tuple[int, int]]:
         """Free cells in row-major order (the order seeded start draws index into)."""
