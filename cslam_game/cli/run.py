@@ -35,9 +35,11 @@ def summary(r: RunResult) -> str:
         if r.explored
         else f"NOT explored: stopped at the cap, {r.steps} steps"
     )
+    merged = "yes" if r.all_merged else "no"
     lines = [
-        f"{r.map}: {r.free_cells} free cells, {r.robots} robots, WS {r.ws}, AP {r.ap:g}, seed {r.seed}",
-        f"{ended} (lower bound {r.lower_bound}); all robots merged: {'yes' if r.all_merged else 'no'}",
+        f"{r.map}: {r.free_cells} free cells, {r.robots} robots, "
+        f"WS {r.ws}, AP {r.ap:g}, seed {r.seed}",
+        f"{ended} (lower bound {r.lower_bound}); all robots merged: {merged}",
         f"merges: {len(r.merges)}, wrong: {r.wrong_merges}; map accuracy {r.map_accuracy:.3f}; "
         f"inconsistencies: {r.inconsistencies}",
     ]
