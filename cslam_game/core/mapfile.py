@@ -279,10 +279,11 @@ def resolve_map(name_or_path: str | os.PathLike[str]) -> Path:
 def generate_map(size: int | tuple[int, int], free: int, seed: int, rooms: int = 0) -> WorldMap:
     """A seeded random map: walled border, one connected region of exactly ``free`` cells.
 
-    With ``rooms=0`` it is alleys only: a maze grown on the lattice of odd
-    cells (so no 2x2 block can be free) with some extra openings for loops;
-    dead ends come from the maze's leaves. ``rooms=K`` first carves K open
-    rectangles (2x2 to 5x5, at most 4 on one side) and joins them with alleys.
+    With ``rooms=0`` it is alleys only: a maze grown over the whole lattice of
+    odd cells (so no 2x2 block can ever be free), trimmed at random dead ends
+    down to the count, then given about one extra opening per 25 cells for
+    loops. ``rooms=K`` first carves K open rectangles (2x2 up to 4x5, either
+    way round, two walls apart) and joins them by alleys.
     Only ``numpy.random.default_rng(seed)`` is used, so a seed gives one map.
     """
     h, w = _check_size(size)
@@ -347,7 +348,10 @@ def _best_attempt(
     return best
 
 
-def _attempt(h: int, w: int, target: int, rooms: int, rng: np.random.Generator):
+def _attempt(
+    h: int, w: int, target: int, rooms: int, rng: np.random.Generator
+) -> np.ndarray | None:
+    """One try: rooms and their joining alleys, maze, trim, loops; None if it cannot fit."""
     grid = np.zeros((h, w), dtype=bool)
     allowed = _allowed(h, w)
     if rooms:
@@ -362,8 +366,9 @@ def _attempt(h: int, w: int, target: int, rooms: int, rng: np.random.Generator):
         return None
     extra = target - base
     loops = 0 if extra < 8 else max(1, extra // 25)
+    keep = grid.copy()  # the rooms and their joins (or the start cell) are never trimmed
     _grow_tree(grid, rng)
-    if not _prune(grid, target - loops, rng, keep=grid & ~allowed):
+    if not _prune(grid, target - loops, rng, keep):
         return None
     return grid if _fill_single(grid, allowed, target, rng) else None
 
@@ -420,7 +425,10 @@ def _prune(grid: np.ndarray, target: int, rng: np.random.Generator, keep: np.nda
     return True
 
 
-def _grow_from(grid: np.ndarray, r: int, c: int, rng: np.random.Generator):
+def _grow_from(
+    grid: np.ndarray, r: int, c: int, rng: np.random.Generator
+) -> tuple[int, int] | None:
+    """Free a passage and the node behind it in a random open direction; the new node."""
     h, w = grid.shape
     for k in rng.permutation(4).tolist():
         dr, dc = _NEIGHBOURS[k]
@@ -436,7 +444,9 @@ def _grow_from(grid: np.ndarray, r: int, c: int, rng: np.random.Generator):
     return None
 
 
-def _fill_single(grid: np.ndarray, allowed: np.ndarray, target: int, rng) -> bool:
+def _fill_single(
+    grid: np.ndarray, allowed: np.ndarray, target: int, rng: np.random.Generator
+) -> bool:
     """Add single cells up to ``target``: loop openings first, then stubs (a stub first if
     there is no dead end yet)."""
     count = int(grid.sum())
@@ -466,9 +476,12 @@ def _touches(grid: np.ndarray) -> np.ndarray:
     return p[:-2, 1:-1] | p[2:, 1:-1] | p[1:-1, :-2] | p[1:-1, 2:]
 
 
-def _place_rooms(h: int, w: int, k: int, rng: np.random.Generator):
+Room = tuple[int, int, int, int]  # r0, c0, rows, cols
+
+
+def _place_rooms(h: int, w: int, k: int, rng: np.random.Generator) -> list[Room] | None:
     """K rectangles (r0, c0, rows, cols) inside the border, two wall cells apart."""
-    placed: list[tuple[int, int, int, int]] = []
+    placed: list[Room] = []
     for _ in range(k):
         for _try in range(200):
             rh, rw = int(rng.integers(2, 5)), int(rng.integers(2, 6))
@@ -485,20 +498,20 @@ def _place_rooms(h: int, w: int, k: int, rng: np.random.Generator):
     return placed
 
 
-def _apart(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
+def _apart(a: Room, b: Room) -> bool:
     ar, ac, ah, aw = a
     br, bc, bh, bw = b
     return ar >= br + bh + 2 or br >= ar + ah + 2 or ac >= bc + bw + 2 or bc >= ac + aw + 2
 
 
-def _room_mask(shape: tuple[int, int], room: tuple[int, int, int, int], grow: int = 0):
+def _room_mask(shape: tuple[int, int], room: Room, grow: int = 0) -> np.ndarray:
     r0, c0, rh, rw = room
     mask = np.zeros(shape, dtype=bool)
     mask[max(r0 - grow, 0) : r0 + rh + grow, max(c0 - grow, 0) : c0 + rw + grow] = True
     return mask
 
 
-def _join_rooms(grid: np.ndarray, allowed: np.ndarray, rooms: list) -> bool:
+def _join_rooms(grid: np.ndarray, allowed: np.ndarray, rooms: list[Room]) -> bool:
     """Free the first room, then walk alleys to each nearest pending room and free it."""
     grid |= _room_mask(grid.shape, rooms[0])
     pending = list(rooms[1:])
@@ -528,11 +541,13 @@ def _free_path(grid: np.ndarray, path: list[tuple[int, int]]) -> tuple[int, int]
     return None
 
 
-def _path_to_room(grid: np.ndarray, allowed: np.ndarray, pending: list):
+def _path_to_room(
+    grid: np.ndarray, allowed: np.ndarray, pending: list[Room]
+) -> tuple[list[tuple[int, int]], Room] | None:
     """Breadth-first from the free region to a door cell of the nearest pending room."""
     shape = grid.shape
     near = np.zeros(shape, dtype=bool)
-    door_of: dict[tuple[int, int], tuple[int, int, int, int]] = {}
+    door_of: dict[tuple[int, int], Room] = {}
     for room in pending:
         inside = _room_mask(shape, room)
         near |= _room_mask(shape, room, 1)
@@ -559,7 +574,8 @@ def _path_to_room(grid: np.ndarray, allowed: np.ndarray, pending: list):
     return None
 
 
-def _unwind(parent: dict, cell: tuple[int, int], grid: np.ndarray) -> list[tuple[int, int]]:
+def _unwind(parent: dict, cell: tuple[int, int] | None, grid: np.ndarray) -> list[tuple[int, int]]:
+    """The path's new cells, from the free region out to ``cell``."""
     path = []
     while cell is not None and not grid[cell]:
         path.append(cell)
