@@ -6,9 +6,9 @@ import argparse
 import sys
 
 from ..errors import CslamError
-from . import maps, run
+from . import experiment, maps, run
 
-COMMANDS = (run, maps)
+COMMANDS = (run, maps, experiment)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,225 @@
+"""Where the runs happen: in this process, a process pool (default) or dask.distributed.
+
+Every executor calls the same ``run_one`` on the same (cell, world, seed), so
+the rows are the same whichever runs them and however many jobs there are;
+only the timing columns differ. Rows come back in any order.
+
+To keep the per-run overhead low, the cells and the loaded maps go to each
+worker once (pool initializer; one broadcast ``scatter`` on dask), a task is
+just ``(cell index, seed)``, and tasks travel in chunks.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+import signal
+import sys
+from collections.abc import Iterator, Sequence
+
+from ..core.simulation import simulate
+from ..core.world import WorldMap
+from ..errors import CslamError
+from .grid import Cell
+from .store import make_row
+
+EXECUTORS = ("process", "dask", "serial")
+
+Task = tuple[int, int]  #: (cell index, seed)
+
+
+def run_one(cell: Cell, world: WorldMap, seed: int) -> dict[str, str]:
+    """One run through the public API, as its CSV row."""
+    return make_row(cell, seed, simulate(cell.config(world, seed)))
+
+
+def default_jobs() -> int:
+    """The cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def chunk_size(tasks: int, jobs: int) -> int:
+    """Enough chunks per worker to balance slow and fast cells, few enough to stay cheap."""
+    return max(1, min(16, math.ceil(tasks / (jobs * 4))))
+
+
+# -- serial --------------------------------------------------------------------
+
+
+class SerialExecutor:
+    """Runs in this process, one run after another (``--jobs 1``, debugging)."""
+
+    name = "serial"
+
+    def __init__(self, cells: Sequence[Cell], worlds: dict[str, WorldMap], jobs: int = 1):
+        self.cells, self.worlds = cells, worlds
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+    def run(self, tasks: Sequence[Task]) -> Iterator[dict[str, str]]:
+        for index, seed in tasks:
+            cell = self.cells[index]
+            yield run_one(cell, self.worlds[cell.map], seed)
+
+
+# -- process pool ----------------------------------------------------------------
+
+_CELLS: Sequence[Cell] = ()
+_WORLDS: dict[str, WorldMap] = {}
+
+
+def _init_worker(cells: Sequence[Cell], worlds: dict[str, WorldMap]) -> None:
+    global _CELLS, _WORLDS
+    _CELLS, _WORLDS = cells, worlds
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+
+
+def _pool_task(task: Task) -> dict[str, str]:
+    index, seed = task
+    cell = _CELLS[index]
+    return run_one(cell, _WORLDS[cell.map], seed)
+
+
+def _context():
+    # fork is the cheapest start on Linux (the pool starts before any thread of
+    # ours, e.g. the progress bar); elsewhere spawn, the safe default.
+    if sys.platform.startswith("linux"):
+        return mp.get_context("fork")
+    return mp.get_context("spawn")
+
+
+class ProcessExecutor:
+    """A ``multiprocessing`` pool of ``jobs`` worker processes (the default)."""
+
+    name = "process"
+
+    def __init__(self, cells: Sequence[Cell], worlds: dict[str, WorldMap], jobs: int):
+        self.cells, self.worlds, self.jobs = cells, worlds, jobs
+        self.pool = None
+
+    def __enter__(self):
+        self.pool = _context().Pool(
+            self.jobs, initializer=_init_worker, initargs=(list(self.cells), self.worlds)
+        )
+        return self
+
+    def __exit__(self, exc_type, *exc) -> None:
+        if exc_type is None:
+            self.pool.close()
+        else:
+            self.pool.terminate()
+        self.pool.join()
+
+    def run(self, tasks: Sequence[Task]) -> Iterator[dict[str, str]]:
+        if not tasks:
+            return
+        yield from self.pool.imap_unordered(
+            _pool_task, tasks, chunksize=chunk_size(len(tasks), self.jobs)
+        )
+
+
+# -- dask.distributed --------------------------------------------------------------
+
+
+def _dask_chunk(chunk: Sequence[Task], payload) -> list[dict[str, str]]:
+    cells, worlds = payload
+    return [run_one(cells[i], worlds[cells[i].map], seed) for i, seed in chunk]
+
+
+class DaskExecutor:
+    """dask.distributed: a scheduler at ``scheduler`` (a cluster), else a LocalCluster.
+
+    The LocalCluster has ``jobs`` single-threaded worker processes
+    (``processes=False`` puts them in threads of this process, for tests).
+    Workers of a remote cluster need this package importable.
+    """
+
+    name = "dask"
+
+    def __init__(
+        self,
+        cells: Sequence[Cell],
+        worlds: dict[str, WorldMap],
+        jobs: int,
+        scheduler: str | None = None,
+        processes: bool = True,
+    ):
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise CslamError(
+                "--executor dask needs dask.distributed: pip install 'cslam-game[cluster]'"
+            ) from None
+        self.cells, self.worlds, self.jobs = cells, worlds, jobs
+        self.scheduler, self.processes = scheduler, processes
+        self.client = self.cluster = None
+
+    def __enter__(self):
+        from distributed import Client, LocalCluster
+
+        if self.scheduler:
+            try:
+                self.client = Client(self.scheduler, timeout=30)
+            except (OSError, TimeoutError) as err:
+                raise CslamError(f"--scheduler {self.scheduler}: cannot connect ({err})") from None
+        else:
+            self.cluster = LocalCluster(
+                n_workers=self.jobs,
+                threads_per_worker=1,
+                processes=self.processes,
+                dashboard_address=None,
+            )
+            self.client = Client(self.cluster)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def workers(self) -> int:
+        return max(1, sum(self.client.nthreads().values()))
+
+    def run(self, tasks: Sequence[Task]) -> Iterator[dict[str, str]]:
+        from distributed import as_completed
+
+        if not tasks:
+            return
+        payload = self.client.scatter([(list(self.cells), self.worlds)], broadcast=True)[0]
+        size = chunk_size(len(tasks), self.workers())
+        chunks = [list(tasks[i : i + size]) for i in range(0, len(tasks), size)]
+        futures = self.client.map(_dask_chunk, chunks, payload=payload, pure=False)
+        try:
+            for future in as_completed(futures):
+                yield from future.result()
+        finally:
+            self.client.cancel(futures)
+
+
+def make_executor(
+    name: str,
+    cells: Sequence[Cell],
+    worlds: dict[str, WorldMap],
+    jobs: int,
+    scheduler: str | None = None,
+    **options,
+):
+    """The executor called ``name`` (``process`` with one job runs serially: same rows)."""
+    if name not in EXECUTORS:
+        raise CslamError(f"unknown executor {name!r}; choose from {', '.join(EXECUTORS)}")
+    if scheduler and name != "dask":
+        raise CslamError("--scheduler needs --executor dask")
+    if name == "dask":
+        return DaskExecutor(cells, worlds, jobs, scheduler, **options)
+    if name == "serial" or jobs == 1:
+        return SerialExecutor(cells, worlds)
+    return ProcessExecutor(cells, worlds, jobs)

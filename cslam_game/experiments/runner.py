@@ -1,0 +1,159 @@
+"""One experiment from grid to files: run what is missing, then summary, report and plots.
+
+Files in the output folder:
+
+- ``results.csv``: one row per run (``store``), appended as runs finish;
+- ``summary.csv``: statistics per cell (``summary``);
+- ``report.md``: tables in the thesis's layout beside its numbers (``report``);
+- ``*.png``: plots (``plots``);
+- ``experiment.json``: the command, the grid and the version.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import __version__
+from ..errors import CslamError
+from .executors import default_jobs, make_executor
+from .grid import Grid, build_grid, check_cells, load_worlds
+from .store import ResultStore, run_key
+from .summary import summarize, write_summary
+
+ALL_MAPS = ("map1", "map2", "map3", "map4", "map5")
+
+#: per kind: default maps, default values, the parameter its tables and plots run along
+KINDS: dict[str, dict] = {
+    "robots": {  # Table 5.1, Figures 5.2-5.5
+        "maps": ALL_MAPS,
+        "values": {"robots": [1, 2, 3, 4, 5], "ws": [5], "ap": [80]},
+        "x": "robots",
+    },
+    "ap": {  # Table 5.2 (a) and (b): the thesis used maps 1, 2 and 5
+        "maps": ("map1", "map2", "map5"),
+        "values": {"robots": [5], "ws": [5], "ap": [40, 50, 60, 70, 80, 90]},
+        "x": "ap",
+    },
+    "ws": {  # the thesis found no trend in WS (section 5.2, end)
+        "maps": ALL_MAPS,
+        "values": {"robots": [5], "ws": [3, 4, 5, 6, 7], "ap": [80]},
+        "x": "ws",
+    },
+    "sweep": {"maps": ALL_MAPS, "values": {}, "x": None},  # any grid; defaults: SimConfig's
+}
+
+
+@dataclass
+class Experiment:
+    """What to run and where. ``grid`` comes from ``grid_for``."""
+
+    kind: str
+    grid: Grid
+    out: Path
+    executor: str = "process"
+    jobs: int = field(default_factory=default_jobs)
+    scheduler: str | None = None
+    resume: bool = False
+    overwrite: bool = False
+    plots: bool = True
+    keep_markers: bool = False
+    command: str = ""
+    executor_options: dict = field(default_factory=dict)
+
+    @property
+    def x(self) -> str | None:
+        """The parameter the tables and plots run along."""
+        x = KINDS[self.kind]["x"]
+        if x is None:  # sweep: the first swept parameter besides the map
+            swept = [p for p in self.grid.swept() if p != "map"]
+            x = swept[0] if swept else None
+        return x
+
+
+@dataclass
+class Outcome:
+    summary: list[dict]
+    ran: int  #: runs done now
+    kept: int  #: runs of this grid already in results.csv
+    notes: list[str]
+    files: list[Path]
+    seconds: float
+
+
+def grid_for(kind: str, maps=None, values: dict | None = None, runs: int = 30) -> Grid:
+    """The grid of ``kind`` with the user's values over its defaults."""
+    if kind not in KINDS:
+        raise ValueError(kind)
+    merged = {**KINDS[kind]["values"], **{k: v for k, v in (values or {}).items() if v}}
+    return build_grid(maps or KINDS[kind]["maps"], merged, runs)
+
+
+def run_experiment(
+    exp: Experiment,
+    on_start: Callable[[int, int], None] | None = None,
+    on_row: Callable[[dict], None] | None = None,
+) -> Outcome:
+    """Run the missing runs of ``exp`` (all unless resuming), then write the outputs.
+
+    ``on_start(todo, done)`` is called once the work is known, ``on_row(row)``
+    after each run is written (a progress bar hangs there).
+    """
+    t0 = time.perf_counter()
+    if exp.jobs < 1:
+        raise CslamError(f"--jobs must be at least 1, got {exp.jobs}")
+    worlds = load_worlds(exp.grid.maps, exp.keep_markers)
+    cells = exp.grid.cells()
+    check_cells(cells, worlds)
+    out = Path(exp.out)
+    with ResultStore(out / "results.csv").open(exp.resume, exp.overwrite) as store:
+        tasks = exp.grid.tasks()
+        todo = [(i, s) for i, s in tasks if run_key(cells[i], s) not in store.keys]
+        kept = len(tasks) - len(todo)
+        _write_meta(out / "experiment.json", exp)
+        executor = make_executor(
+            exp.executor, cells, worlds, exp.jobs, exp.scheduler, **exp.executor_options
+        )
+        if not todo and on_start:
+            on_start(0, kept)
+        if todo:
+            with executor:  # workers start before the caller's progress thread
+                if on_start:
+                    on_start(len(todo), kept)
+                for row in executor.run(todo):
+                    store.append(row)
+                    if on_row:
+                        on_row(row)
+        rows = store.rows
+        notes = list(store.notes)
+    summary = summarize(cells, rows)
+    files = [out / "results.csv", out / "summary.csv", out / "report.md"]
+    write_summary(files[1], summary)
+    pictures = []
+    if exp.plots:
+        from .plots import make_plots
+
+        pictures = make_plots(out, exp, summary, rows)
+    from .report import write_report
+
+    write_report(files[2], exp, summary, pictures)
+    return Outcome(summary, len(todo), kept, notes, files + pictures, time.perf_counter() - t0)
+
+
+def _write_meta(path: Path, exp: Experiment) -> None:
+    meta = {
+        "kind": exp.kind,
+        "command": exp.command,
+        "version": __version__,
+        "maps": list(exp.grid.maps),
+        "values": {name: list(vals) for name, vals in exp.grid.values},
+        "runs": exp.grid.runs,
+        "seeds": f"0..{exp.grid.runs - 1}",
+        "executor": exp.executor,
+        "jobs": exp.jobs,
+        "keep_markers": exp.keep_markers,
+    }
+    path.write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
