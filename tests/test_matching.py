@@ -1,5 +1,7 @@
 """The fast matcher gives exactly SPEC's definition (the plain-loop reference in tests/)."""
 
+from contextlib import contextmanager
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -28,20 +30,34 @@ def map_pairs(draw, max_side=11):
     return a, b, ws
 
 
+@contextmanager
+def code_path(path):
+    old = matching.DENSE_LIMIT, matching.SPARSE, matching.CHUNK
+    matching.DENSE_LIMIT, matching.SPARSE, matching.CHUNK = PATHS[path]
+    try:
+        yield
+    finally:
+        matching.DENSE_LIMIT, matching.SPARSE, matching.CHUNK = old
+
+
 def as_tuple(m):
     return None if m is None else (m.agree, m.a_window, m.b_window)
 
 
-@settings(max_examples=200, deadline=None)
-@given(map_pairs(), st.sampled_from([10**9, 0]))
-def test_best_match_equals_reference(pair, dense_limit):
+PATHS = {  # (DENSE_LIMIT, SPARSE, CHUNK): force each code path of the translation matcher
+    "dense": (10**9, 0.3, 1 << 20),
+    "dense-chunked": (10**9, 0.3, 1),
+    "fft-then-dense": (0, 0.0, 1 << 20),
+    "fft-pruned": (0, 1.01, 1 << 20),
+}
+
+
+@settings(max_examples=120, deadline=None)
+@given(map_pairs(), st.sampled_from(sorted(PATHS)))
+def test_best_match_equals_reference(pair, path):
     a, b, ws = pair
-    old = matching.DENSE_LIMIT
-    matching.DENSE_LIMIT = dense_limit  # 0 forces the FFT-pruned path
-    try:
+    with code_path(path):
         assert as_tuple(best_match(a, b, ws)) == reference_best_match(a.tolist(), b.tolist(), ws)
-    finally:
-        matching.DENSE_LIMIT = old
 
 
 @settings(max_examples=150, deadline=None)
@@ -63,6 +79,11 @@ def test_larger_maps_use_pruned_paths_and_agree():
     assert as_tuple(best_match(a, b, 4)) == ref
     assert as_tuple(best_match(a, b, 4, 12)) == (ref if ref[0] >= 12 else None)
     assert ref[1][0] - ref[2][0] == 3 and ref[1][1] - ref[2][1] == -2  # the planted shift
+
+
+def test_large_window_sums_do_not_wrap():
+    a = np.zeros((17, 17), np.int8)
+    assert best_match(a, a.copy(), 16).agree == 256
 
 
 def test_unknown_and_yellow_never_agree():

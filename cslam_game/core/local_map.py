@@ -39,7 +39,7 @@ class LocalMap:
     per (``uid``, ``version``).
     """
 
-    __slots__ = ("grid", "origin", "version", "yellow", "uid", "_flat")
+    __slots__ = ("grid", "origin", "version", "yellow", "uid", "log", "_flat")
 
     def __init__(self, grid: np.ndarray, origin: tuple[int, int]):
         self.grid = np.ascontiguousarray(grid, dtype=np.int8)
@@ -47,6 +47,8 @@ class LocalMap:
         self.version = 0
         self.yellow = int(np.count_nonzero(self.grid == YELLOW))
         self.uid = next(_ids)
+        #: frame cells in the order they were written: lets matchers re-examine only what changed
+        self.log: list[tuple[int, int]] = []
         self._flat: tuple[int, list[int]] | None = None
 
     @classmethod
@@ -87,6 +89,7 @@ class LocalMap:
         self.grid[r, c] = code
         self.yellow += (code == YELLOW) - (old == YELLOW)
         self.version += 1
+        self.log.append((row, col))
 
     def _grow_to(self, row: int, col: int) -> None:
         top, left, bottom, right = self.frame_bounds()

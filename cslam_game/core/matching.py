@@ -27,8 +27,14 @@ from .local_map import UNKNOWN, WALL
 DENSE_LIMIT = 60_000
 #: above this many (window pair x cell) comparisons, match by translation instead
 PAIR_LIMIT = 2_000_000
-#: translations evaluated per batch (bounds memory on large maps)
-BATCH = 512
+#: translations gathered per batch when the FFT bound prunes (bounds memory)
+BATCH = 256
+#: translations probed first, to set the pruning floor
+PROBE = 64
+#: prune only when fewer than this share of translations survive the bound
+SPARSE = 0.3
+#: (translation x cell) comparisons per dense block: keeps blocks in cache
+CHUNK = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -140,17 +146,98 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
 
 
 def best_by_translation(a: np.ndarray, b: np.ndarray, ws: int, min_agree: int = 0) -> Match | None:
-    """Exact best over all translations; on large maps, prune by the FFT overlap bound."""
+    """Exact best over all translations.
+
+    On large maps an FFT bound (agreement over the whole overlap) first discards
+    translations that cannot beat a probe of the most promising ones, when that
+    discards enough to pay for gathering the rest.
+    """
     ha, wa = a.shape
     views = _aligned_views(a, b, ws)
     n_r, n_c = views.shape[:2]
-    if n_r * n_c * ha * wa <= DENSE_LIMIT:
-        return _evaluate(a, b, views, np.arange(n_r * n_c), ws, min_agree)
-    bound = _overlap_totals(a, b, ws).ravel()
-    order = np.argsort(-bound, kind="stable")
-    probe = _evaluate(a, b, views, order[: BATCH // 8], ws, 0)
-    floor = max(min_agree, probe.agree if probe else 0)
-    return _evaluate(a, b, views, np.flatnonzero(bound >= floor), ws, min_agree)
+    best = _Best(a.shape, b.shape, ws, min_agree)
+    if n_r * n_c * ha * wa > DENSE_LIMIT:
+        bound = _overlap_totals(a, b, ws).ravel()
+        probe = np.argsort(-bound, kind="stable")[:PROBE]
+        best.offer(*_gathered(views, a, ws, probe))
+        cand = np.flatnonzero(bound >= max(min_agree, best.agree, 1))
+        if len(cand) < SPARSE * n_r * n_c:
+            for start in range(0, len(cand), BATCH):
+                best.offer(*_gathered(views, a, ws, cand[start : start + BATCH]))
+            return best.match()
+    rows = max(1, CHUNK // (n_c * ha * wa))
+    o_c = np.arange(n_c)[None, :]
+    for r0 in range(0, n_r, rows):
+        block = views[r0 : r0 + rows]
+        o_r = np.arange(r0, r0 + len(block))[:, None]
+        best.offer(_window_scores(block, a, ws), o_r + 0 * o_c, o_c + 0 * o_r)
+    return best.match()
+
+
+def _gathered(views, a, ws, flat):
+    """Scores of the listed translations (flat indices into the views), as a (n, 1) stack."""
+    o_r, o_c = np.divmod(flat, views.shape[1])
+    block = views[o_r, o_c][:, None]
+    return _window_scores(block, a, ws), o_r[:, None], o_c[:, None]
+
+
+def _window_scores(block: np.ndarray, a: np.ndarray, ws: int) -> np.ndarray:
+    """Agreeing cells of every A window against the shifted B images of a (..., ha, wa) block."""
+    agree = block == a
+    agree &= a >= WALL
+    return _box_sums_wrapping(agree, ws)
+
+
+def _box_sums_wrapping(images: np.ndarray, ws: int) -> np.ndarray:
+    """WS x WS window sums over the last two axes, in the smallest unsigned type that holds WS².
+
+    Running sums wrap around, but no window sum exceeds WS², so the differences
+    come out exact with a quarter (or half) of the memory of int32.
+    """
+    dtype = np.uint8 if ws * ws <= 255 else np.uint16 if ws * ws <= 65535 else np.uint32
+    *lead, h, w = images.shape
+    rows = np.zeros((*lead, h + 1, w), dtype=dtype)
+    np.cumsum(images, axis=-2, dtype=dtype, out=rows[..., 1:, :])
+    band = rows[..., ws:, :] - rows[..., :-ws, :]
+    cols = np.zeros((*lead, h - ws + 1, w + 1), dtype=dtype)
+    np.cumsum(band, axis=-1, dtype=dtype, out=cols[..., 1:])
+    return cols[..., ws:] - cols[..., :-ws]
+
+
+class _Best:
+    """Running best window pair over blocks of translations, with SPEC's tie order."""
+
+    def __init__(self, a_shape, b_shape, ws: int, min_agree: int):
+        self.ha, self.wa = a_shape
+        self.hb, self.wb = b_shape
+        self.ws, self.min_agree = ws, min_agree
+        self.agree, self.key = 0, None
+
+    def offer(self, scores: np.ndarray, o_r: np.ndarray, o_c: np.ndarray) -> None:
+        """Scores (L1, L2, ni, nj) of the translations at view indices o_r, o_c (L1, L2)."""
+        ws = self.ws
+        dr = (self.ha - ws - o_r)[..., None, None]
+        dc = (self.wa - ws - o_c)[..., None, None]
+        i = np.arange(self.ha - ws + 1)[:, None]
+        j = np.arange(self.wa - ws + 1)[None, :]
+        valid = (i >= dr) & (i - dr <= self.hb - ws) & (j >= dc) & (j - dc <= self.wb - ws)
+        scores = scores * valid  # pairs with B's window off the map score 0, below any top
+        top = int(scores.max())
+        if top == 0 or top < self.agree:
+            return
+        t1, t2, ii, jj = np.nonzero(scores == top)
+        kk, ll = ii - dr[t1, t2, 0, 0], jj - dc[t1, t2, 0, 0]
+        first = np.lexsort((ll, kk, jj, ii))[0]
+        key = (int(ii[first]), int(jj[first]), int(kk[first]), int(ll[first]))
+        if top > self.agree or key < self.key:
+            self.agree, self.key = top, key
+
+    def match(self) -> Match | None:
+        if self.key is None:  # every valid pair scores 0: the first pair in order wins
+            return Match(0, self.ws, (0, 0), (0, 0)) if self.min_agree <= 0 else None
+        if self.agree < self.min_agree:
+            return None
+        return Match(self.agree, self.ws, self.key[:2], self.key[2:])
 
 
 def _aligned_views(a: np.ndarray, b: np.ndarray, ws: int) -> np.ndarray:
@@ -170,36 +257,6 @@ def _box_sums(images: np.ndarray, ws: int) -> np.ndarray:
     np.cumsum(images, axis=1, dtype=np.int32, out=c[:, 1:, 1:])
     np.cumsum(c[:, 1:, 1:], axis=2, out=c[:, 1:, 1:])
     return c[:, ws:, ws:] - c[:, :-ws, ws:] - c[:, ws:, :-ws] + c[:, :-ws, :-ws]
-
-
-def _evaluate(a, b, views, cand, ws, min_agree) -> Match | None:
-    """Exact best window pair among the candidate translations (flat indices into views)."""
-    ha, wa = a.shape
-    hb, wb = b.shape
-    n_c = views.shape[1]
-    inf_a = a >= WALL
-    best, best_key = -1, None
-    for start in range(0, len(cand), BATCH):
-        o_r, o_c = np.divmod(cand[start : start + BATCH], n_c)
-        dr = (ha - ws - o_r)[:, None, None]
-        dc = (wa - ws - o_c)[:, None, None]
-        scores = _box_sums((views[o_r, o_c] == a) & inf_a, ws)
-        i = np.arange(ha - ws + 1)[None, :, None]
-        j = np.arange(wa - ws + 1)[None, None, :]
-        valid = (i >= dr) & (i - dr <= hb - ws) & (j >= dc) & (j - dc <= wb - ws)
-        scores = np.where(valid, scores, -1)
-        top = int(scores.max())
-        if top < best or top < min_agree:
-            continue
-        t, ii, jj = np.nonzero(scores == top)
-        kk, ll = ii - dr[t, 0, 0], jj - dc[t, 0, 0]
-        first = np.lexsort((ll, kk, jj, ii))[0]
-        key = (int(ii[first]), int(jj[first]), int(kk[first]), int(ll[first]))
-        if top > best or key < best_key:
-            best, best_key = top, key
-    if best_key is None:
-        return None
-    return Match(best, ws, best_key[:2], best_key[2:])
 
 
 def _overlap_totals(a: np.ndarray, b: np.ndarray, ws: int) -> np.ndarray:

@@ -21,8 +21,9 @@ from ..config import SimConfig
 from .directions import DIRECTIONS, Heading
 from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
-from .matching import Match, Windows, best_match, candidate_windows, required_agree
+from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
+from .pair_matching import PairMatcher
 from .planning import plan_thesis
 from .result import MergeRecord, RunResult
 from .sensing import sense
@@ -77,6 +78,7 @@ class Simulation:
         self.elapsed_s = 0.0
         self._match_cache: dict[tuple[int, int], tuple[tuple, Match | None]] = {}
         self._window_cache: dict[int, tuple[int, Windows]] = {}
+        self._pair_matchers: dict[tuple[int, int], PairMatcher] = {}
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
@@ -160,8 +162,10 @@ class Simulation:
         if cached is not None and cached[0] == stamp:
             return cached[1]
         t0 = time.perf_counter()
-        windows = (self._windows(ga.map), self._windows(gb.map))
-        match = best_match(ga.map.grid, gb.map.grid, self.config.ws, self.need, windows)
+        matcher = self._pair_matchers.get(key)
+        if matcher is None:
+            matcher = self._pair_matchers[key] = PairMatcher(self.config.ws, self.need)
+        match = matcher.match(ga.map, gb.map, self._windows(ga.map), self._windows(gb.map))
         self.match_s += time.perf_counter() - t0
         self._match_cache[key] = (stamp, match)
         return match

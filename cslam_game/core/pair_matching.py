@@ -1,0 +1,165 @@
+"""Matching one pair of maps step after step, re-examining only what changed.
+
+Between two steps a map changes in a few cells near each robot. A window that
+neither covers a changed cell nor reaches beyond the map's old extent holds
+exactly what it held, so a window pair of two such *clean* windows scores what
+it scored last time. We therefore keep, per pair of maps, every window pair
+that reached AP at the last comparison (in frame coordinates, which do not move
+when a map grows); the next comparison keeps the clean ones and scores only the
+pairs with a dirty window. The best of that complete list is SPEC's best, so
+the result is always exactly the full matcher's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .local_map import WALL, LocalMap
+from .matching import Match, Windows, _box_sums, best_match
+
+#: (window x window x cell) comparisons per block
+BLOCK = 1 << 22
+#: below this many candidate window pairs the full matcher is cheaper than bookkeeping
+INCREMENTAL_MIN = 20_000
+#: more window pairs above AP than this (low AP on large maps): stop keeping the list
+MAX_KEPT = 20_000
+#: a first full listing costlier than this many comparisons falls back to the full matcher
+MAX_FULL = 1 << 26
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """Both maps at the last comparison, and every window pair that reached AP then."""
+
+    uid_a: int
+    uid_b: int
+    cursor_a: int
+    cursor_b: int
+    bounds_a: tuple[int, int, int, int]
+    bounds_b: tuple[int, int, int, int]
+    #: (n, 5): A window frame row, col, B window frame row, col, agreeing cells
+    above: np.ndarray
+
+
+class PairMatcher:
+    """Exact AP-thresholded matching of one pair of maps, incremental across steps."""
+
+    def __init__(self, ws: int, need: int):
+        self.ws, self.need = ws, need
+        self._checked: _Checked | None = None
+
+    def match(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> Match | None:
+        """SPEC's best window pair if it reaches AP, else None. ``wa``/``wb``: candidate windows."""
+        above = self._update(a, b, wa, wb)
+        if above is None:
+            self._checked = None
+            return best_match(a.grid, b.grid, self.ws, self.need, (wa, wb))
+        self._checked = None
+        if len(above) <= MAX_KEPT:
+            self._checked = _Checked(
+                a.uid, b.uid, len(a.log), len(b.log), a.frame_bounds(), b.frame_bounds(), above
+            )
+        return self._best(above, a, b)
+
+    def _update(self, a, b, wa, wb) -> np.ndarray | None:
+        """Every window pair reaching AP now, or None when listing them is not worth it."""
+        if len(wa.rows) * len(wb.rows) < INCREMENTAL_MIN:
+            return None
+        seen = self._checked
+        if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
+            if len(wa.rows) * len(wb.rows) * self.ws**2 > MAX_FULL:
+                return None
+            return _frames(pairs_reaching(wa.cells, wb.cells, self.need), wa, wb, a, b)
+        dirty_a = dirty_mask(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
+        dirty_b = dirty_mask(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
+        kept = seen.above[_clean(seen.above, a, b, wa, wb, dirty_a, dirty_b)]
+        ia, ib = np.flatnonzero(dirty_a), np.flatnonzero(~dirty_a)
+        jb = np.flatnonzero(dirty_b)
+        fresh = [
+            _frames(_reindex(pairs_reaching(wa.cells[ia], wb.cells, self.need), ia, None), wa, wb, a, b),
+            _frames(_reindex(pairs_reaching(wa.cells[ib], wb.cells[jb], self.need), ib, jb), wa, wb, a, b),
+        ]  # fmt: skip
+        return np.concatenate([kept, *fresh])
+
+    def _best(self, above: np.ndarray, a: LocalMap, b: LocalMap) -> Match | None:
+        if len(above) == 0:
+            return None
+        top = above[:, 4].max()
+        ties = above[above[:, 4] == top]
+        first = ties[np.lexsort(ties[:, 3::-1].T)[0]]  # row-major: A row, A col, B row, B col
+        a_window = (int(first[0]) + a.origin[0], int(first[1]) + a.origin[1])
+        b_window = (int(first[2]) + b.origin[0], int(first[3]) + b.origin[1])
+        return Match(int(top), self.ws, a_window, b_window)
+
+
+def dirty_mask(
+    local: LocalMap, cursor: int, old_bounds: tuple[int, int, int, int], windows: Windows, ws: int
+) -> np.ndarray:
+    """Per window of ``windows``: does it cover a cell changed since ``cursor``, or new extent?"""
+    if len(windows.rows) == 0:
+        return np.zeros(0, bool)
+    o_r, o_c = local.origin
+    top, left, bottom, right = old_bounds
+    changed = np.ones(local.grid.shape, dtype=bool)
+    changed[top + o_r : bottom + o_r, left + o_c : right + o_c] = False
+    if cursor < len(local.log):
+        cells = np.array(local.log[cursor:], dtype=np.intp)
+        changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
+    touched = _box_sums(changed[None], ws)[0] > 0
+    return touched[windows.rows, windows.cols]
+
+
+def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
+    """(n, 3) rows: index into x, index into y, agreeing cells, for pairs agreeing on >= need."""
+    found = [np.zeros((0, 3), np.intp)]
+    if len(x) and len(y):
+        step = max(1, BLOCK // (len(y) * x.shape[1]))
+        for start in range(0, len(x), step):
+            part = x[start : start + step]
+            agree = (part[:, None, :] == y[None, :, :]) & (part >= WALL)[:, None, :]
+            scores = agree.sum(axis=2, dtype=np.int32)
+            i, j = np.nonzero(scores >= max(need, 1))
+            found.append(np.stack([i + start, j, scores[i, j]], axis=1))
+    return np.concatenate(found)
+
+
+def _reindex(pairs: np.ndarray, ia: np.ndarray, jb: np.ndarray | None) -> np.ndarray:
+    """Map subset indices back to indices into the full window lists."""
+    out = pairs.copy()
+    out[:, 0] = ia[pairs[:, 0]]
+    if jb is not None:
+        out[:, 1] = jb[pairs[:, 1]]
+    return out
+
+
+def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.ndarray:
+    """Window index pairs -> frame coordinates of both windows, with the score."""
+    i, j = pairs[:, 0], pairs[:, 1]
+    return np.stack(
+        [
+            wa.rows[i] - a.origin[0], wa.cols[i] - a.origin[1],
+            wb.rows[j] - b.origin[0], wb.cols[j] - b.origin[1],
+            pairs[:, 2],
+        ],
+        axis=1,
+    )  # fmt: skip
+
+
+def _clean(above, a, b, wa, wb, dirty_a, dirty_b) -> np.ndarray:
+    """Which kept pairs have two clean windows (their score still holds)."""
+    if len(above) == 0:
+        return np.zeros(0, bool)
+    return ~(
+        _dirty_at(above[:, 0], above[:, 1], a, wa, dirty_a)
+        | _dirty_at(above[:, 2], above[:, 3], b, wb, dirty_b)
+    )
+
+
+def _dirty_at(rows, cols, local: LocalMap, windows: Windows, dirty: np.ndarray) -> np.ndarray:
+    """Dirty flags of windows given by frame top-left (a clean window is still a candidate)."""
+    h, w = local.grid.shape
+    image = np.ones((h, w), dtype=bool)  # not a candidate any more: its content changed
+    image[windows.rows, windows.cols] = dirty
+    return image[rows + local.origin[0], cols + local.origin[1]]

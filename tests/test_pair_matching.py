@@ -1,0 +1,59 @@
+"""Incremental pair matching gives exactly the full matcher's answer, step after step."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cslam_game import SimConfig, Simulation
+from cslam_game.core import pair_matching
+from cslam_game.core.local_map import UNKNOWN, YELLOW, LocalMap
+from cslam_game.core.matching import best_match, candidate_windows, required_agree
+from cslam_game.core.pair_matching import PairMatcher
+from tests.reference import reference_best_match
+
+
+def run_all(incremental: bool, cases) -> list[dict]:
+    old = pair_matching.INCREMENTAL_MIN
+    pair_matching.INCREMENTAL_MIN = 0 if incremental else 10**18
+    try:
+        return [Simulation(cfg).run().behaviour() for cfg in cases]
+    finally:
+        pair_matching.INCREMENTAL_MIN = old
+
+
+def test_whole_runs_identical_with_and_without_incremental_matching():
+    cases = [
+        SimConfig(map=m, robots=r, ap=ap, ws=ws, seed=s)
+        for m in ("map1", "rooms1")
+        for r, ap, ws in ((2, 80, 5), (5, 60, 4), (4, 40, 3))
+        for s in range(3)
+    ]
+    assert run_all(True, cases) == run_all(False, cases)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 4), st.sampled_from([30, 60, 90]))
+def test_random_edits_track_the_reference(seed, ws, ap):
+    """Grow and edit two maps at random; after each edit compare with the plain loops."""
+    rng = np.random.default_rng(seed)
+    codes = [UNKNOWN, YELLOW, -1, 0, 1, 2]
+    maps = [LocalMap(rng.choice(codes, size=(ws + 1, ws + 2)).astype(np.int8), (1, 1))]
+    maps.append(LocalMap(maps[0].grid.copy(), (0, 2)))
+    need = required_agree(ap, ws)
+    matcher = PairMatcher(ws, need)
+    old = pair_matching.INCREMENTAL_MIN
+    pair_matching.INCREMENTAL_MIN = 0
+    try:
+        for _ in range(12):
+            for local in maps:
+                for _ in range(int(rng.integers(1, 4))):
+                    r, c = (int(v) for v in rng.integers(-3, 8, 2))
+                    local.set(r, c, int(rng.choice(codes[1:])))
+            a, b = maps
+            got = matcher.match(a, b, *(candidate_windows(m.grid, ws, need) for m in maps))
+            ref = reference_best_match(a.grid.tolist(), b.grid.tolist(), ws)
+            expected = ref if ref is not None and ref[0] >= need else None
+            assert (None if got is None else (got.agree, got.a_window, got.b_window)) == expected
+            assert got == best_match(a.grid, b.grid, ws, need)
+    finally:
+        pair_matching.INCREMENTAL_MIN = old
