@@ -207,8 +207,8 @@ def main(args: argparse.Namespace) -> int:
         raise
     finally:
         progress.stop()
-    for note in outcome.notes:
-        err.print(f"note: {note}", highlight=False)
+    for note in outcome.notes:  # repairs of results.csv: said even with --quiet
+        print(f"cslam experiment: note: {note}", file=sys.stderr)
     out.print(summary_table(exp, outcome.summary))
     done = f"{outcome.ran} runs in {outcome.seconds:.1f} s"
     if outcome.kept:
