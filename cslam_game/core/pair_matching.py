@@ -77,11 +77,10 @@ class PairMatcher:
         kept = seen.above[_clean(seen.above, a, b, wa, wb, dirty_a, dirty_b)]
         ia, ib = np.flatnonzero(dirty_a), np.flatnonzero(~dirty_a)
         jb = np.flatnonzero(dirty_b)
-        fresh = [
-            _frames(_reindex(pairs_reaching(wa.cells[ia], wb.cells, self.need), ia, None), wa, wb, a, b),
-            _frames(_reindex(pairs_reaching(wa.cells[ib], wb.cells[jb], self.need), ib, jb), wa, wb, a, b),
-        ]  # fmt: skip
-        return np.concatenate([kept, *fresh])
+        dirty_vs_all = _reindex(pairs_reaching(wa.cells[ia], wb.cells, self.need), ia, None)
+        clean_vs_dirty = _reindex(pairs_reaching(wa.cells[ib], wb.cells[jb], self.need), ib, jb)
+        fresh = np.concatenate([dirty_vs_all, clean_vs_dirty])
+        return np.concatenate([kept, _frames(fresh, wa, wb, a, b)])
 
     def _best(self, above: np.ndarray, a: LocalMap, b: LocalMap) -> Match | None:
         if len(above) == 0:
