@@ -38,6 +38,14 @@ class SimConfig:
     landmarks: str = "thesis"
     #: safety cap on steps; None: 50 x free cells + 100 (far above any real run)
     max_steps: int | None = None
+    #: start headings: ``north`` (thesis: every robot faces north) or ``random`` (seeded; each
+    #: robot maps in its own turned frame and matching tries all four rotations)
+    headings: str = "north"
+    #: communication range in grid steps (Manhattan distance, through walls); None: unlimited
+    #: (thesis); 0: no communication
+    comm_range: int | None = None
+    #: probability (0-1) that one exchange of maps between two groups is lost in a step (seeded)
+    comm_loss: float = 0.0
 
     def __post_init__(self) -> None:
         _check_int("robots", self.robots, low=1)
@@ -59,6 +67,7 @@ class SimConfig:
                 f"unknown landmark table {self.landmarks!r}; "
                 f"choose from {', '.join(landmarks.TABLES)}"
             )
+        _check_comm(self)
         if self.starts is not None:
             object.__setattr__(self, "starts", _normalise_starts(self.starts, self.robots))
         if not isinstance(self.map, (str, Path, WorldMap)):
@@ -94,6 +103,25 @@ class SimConfig:
 
     def field_names(self) -> list[str]:
         return [f.name for f in fields(self)]
+
+
+HEADINGS = ("north", "random")
+
+
+def _check_comm(config: SimConfig) -> None:
+    """Headings, communication range and loss (issue 6)."""
+    if config.headings not in HEADINGS:
+        raise ConfigError(
+            f"unknown heading mode {config.headings!r}; choose from {', '.join(HEADINGS)}"
+        )
+    if config.comm_range is not None:
+        _check_int("comm_range", config.comm_range, low=0)
+    loss = config.comm_loss
+    if not isinstance(loss, numbers.Real) or isinstance(loss, bool):
+        raise ConfigError(f"comm_loss must be a probability from 0 to 1, got {loss!r}")
+    if not (0 <= float(loss) <= 1):  # NaN fails too
+        raise ConfigError(f"comm_loss must be a probability from 0 to 1, got {loss}")
+    object.__setattr__(config, "comm_loss", float(loss))
 
 
 def _check_int(name: str, value: object, low: int) -> None:

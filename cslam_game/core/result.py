@@ -18,15 +18,21 @@ class MergeRecord:
     members: tuple[tuple[int, ...], tuple[int, ...]] = ((), ())
     window_a: tuple[int, int] = (0, 0)
     window_b: tuple[int, int] = (0, 0)
+    #: quarter turns clockwise applied to B's map before the offset (``headings="random"``);
+    #: None when the run does not search turns (thesis: every robot faces north)
+    rotation: int | None = None
 
     def to_dict(self) -> dict:
-        return {
+        out = {
             "step": self.step,
             "robots": list(self.robots),
             "percent": self.percent,
             "offset": list(self.offset),
             "correct": self.correct,
         }
+        if self.rotation is not None:
+            out["rotation"] = self.rotation
+        return out
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .directions import DIRECTIONS
-from .landmarks import MASK_BITS
+from .landmarks import MASK_BITS, rotate_mask_cw
 from .local_map import WALL, YELLOW, LocalMap
 from .world import WorldMap
 
@@ -22,10 +22,18 @@ def sense(
     local: LocalMap,
     frame_pos: tuple[int, int],
     values: np.ndarray,
+    turn: int = 0,
 ) -> int:
-    """Write one observation into ``local``; return the number of contradicted cells."""
+    """Write one observation into ``local``; return the number of contradicted cells.
+
+    ``turn``: the true direction of the frame's north in quarter turns clockwise
+    (issue 6); the robot sees its neighbours relative to itself, so the true open
+    mask is turned back into the frame.
+    """
     (tr, tc), (fr, fc) = true_pos, frame_pos
     mask = world.open_masks[tr][tc]
+    if turn:
+        mask = rotate_mask_cw(mask, -turn)
     inconsistencies = 0
     for (dr, dc), bit in zip(DIRECTIONS, MASK_BITS):
         known = local.get(fr + dr, fc + dc)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import SimConfig
+from .comm import Radio
 from .directions import DIRECTIONS, Heading
 from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
@@ -26,7 +27,9 @@ from .merging import frame_offset, merge
 from .pair_matching import PairMatcher
 from .planning import plan_thesis
 from .result import MergeRecord, RunResult
+from .rotation import TurnCache, start_turns, turn_pos, turned_map
 from .sensing import sense
+from .turn_matching import TurnMatcher
 from .world import WorldMap
 
 
@@ -40,6 +43,13 @@ class Robot:
     frame_pos: tuple[int, int] = (0, 0)
     heading: Heading = Heading.N
     trail: list[tuple[int, int]] = field(default_factory=list)
+    #: simulator's truth only: the true direction of the frame's north, in quarter turns
+    #: clockwise (0 with the thesis's north headings); ``heading`` is in the group's frame
+    turn: int = 0
+
+    @property
+    def true_heading(self) -> Heading:
+        return Heading((self.heading + self.turn) % 4)
 
 
 @dataclass
@@ -79,9 +89,11 @@ class Simulation:
         self._match_cache: dict[tuple[int, int], tuple[tuple, Match | None]] = {}
         self._window_cache: dict[int, tuple[int, Windows]] = {}
         self._pair_matchers: dict[tuple[int, int], PairMatcher] = {}
+        self._setup_issue6()
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
+        self._communicate()
         self._match_and_merge()
         self._check_end()
         self.elapsed_s += time.perf_counter() - t0
@@ -122,8 +134,9 @@ class Simulation:
         """Move in the true world; a move into a true wall fails (sensing records the wall)."""
         if move is None:
             return
-        dr, dc = DIRECTIONS[move]
-        target = (robot.pos[0] + dr, robot.pos[1] + dc)
+        dr, dc = DIRECTIONS[move]  # in the frame; the world turns it by the robot's true turn
+        tr, tc = DIRECTIONS[(move + robot.turn) % 4]
+        target = (robot.pos[0] + tr, robot.pos[1] + tc)
         if not self.world.is_free(*target):
             return
         robot.pos = target
@@ -133,10 +146,23 @@ class Simulation:
 
     def _sense(self, robot: Robot) -> None:
         local = self.group_of(robot.index).map
-        self.inconsistencies += sense(self.world, robot.pos, local, robot.frame_pos, self.values)
+        self.inconsistencies += sense(
+            self.world, robot.pos, local, robot.frame_pos, self.values, robot.turn
+        )
 
     def _communicate(self) -> None:
-        """Ideal communication (thesis assumption 5): every robot reaches every other."""
+        """Who can exchange maps this step (``core/comm.py``); unlimited by default (thesis)."""
+        self.radio.new_step(self)
+
+    def _setup_issue6(self) -> None:
+        """Start headings (turned frames), the radio and turned-map caches (issue 6)."""
+        turns = start_turns(self.config.headings, self.config.seed, len(self.robots))
+        for robot, turn in zip(self.robots, turns):
+            robot.turn = turn
+        self.turns = (0, 1, 2, 3) if self.config.headings == "random" else (0,)
+        self.radio = Radio(self)
+        self._turn_cache = TurnCache(self.config.landmarks)
+        self._refused: dict[tuple[int, int], tuple] = {}
 
     # -- matching and merging ----------------------------------------------------
 
@@ -156,6 +182,8 @@ class Simulation:
 
     def _match(self, ga: Group, gb: Group) -> Match | None:
         """The best window pair if it reaches AP, cached while neither map changes."""
+        if not self.radio.exchange(ga, gb):
+            return None
         key = (ga.key, gb.key)
         stamp = (ga.map.uid, ga.map.version, gb.map.uid, gb.map.version)
         cached = self._match_cache.get(key)
@@ -164,8 +192,10 @@ class Simulation:
         t0 = time.perf_counter()
         matcher = self._pair_matchers.get(key)
         if matcher is None:
-            matcher = self._pair_matchers[key] = PairMatcher(self.config.ws, self.need)
-        match = matcher.match(ga.map, gb.map, self._windows(ga.map), self._windows(gb.map))
+            matcher = self._pair_matchers[key] = TurnMatcher(self.config.ws, self.need, self.turns)
+        match = matcher.match(
+            ga.map, gb.map, self._windows(ga.map), self._windows(gb.map), self._turn_cache
+        )
         self.match_s += time.perf_counter() - t0
         self._match_cache[key] = (stamp, match)
         return match
@@ -179,38 +209,56 @@ class Simulation:
         return cached[1]
 
     def _try_merge(self, ga: Group, gb: Group, match: Match) -> bool:
-        offset = frame_offset(ga.map, gb.map, match.shift)
-        joined = merge(ga.map, gb.map, offset)
-        if joined is None:
+        turn, b_map = match.turn, match.b_turned
+        match = match.match
+        stamp = (ga.map.uid, ga.map.version, gb.map.uid, gb.map.version)
+        if self._refused.get((ga.key, gb.key)) == stamp:  # same maps, same match: same refusal
             self.refused_merges += 1
             return False
-        true_offset = tuple(
-            np.subtract(self.robots[gb.key].start, self.robots[ga.key].start).tolist()
-        )
+        offset = frame_offset(ga.map, b_map, match.shift)
+        joined = merge(ga.map, b_map, offset)
+        if joined is None:
+            self.refused_merges += 1
+            self._refused[(ga.key, gb.key)] = stamp
+            return False
+        true_offset, true_turn = self.true_alignment(ga, gb)
         window_a = _frame_of(ga.map, match.a_window)
-        window_b = _frame_of(gb.map, match.b_window)
+        window_b = _frame_of(b_map, match.b_window)
         self.merges.append(
             MergeRecord(
                 step=self.step_count,
                 robots=(ga.key + 1, gb.key + 1),
                 percent=match.percent,
                 offset=offset,
-                correct=offset == true_offset,
+                correct=offset == true_offset and turn == true_turn,
                 members=(
                     tuple(m + 1 for m in ga.members),
                     tuple(m + 1 for m in gb.members),
                 ),
                 window_a=window_a,
                 window_b=window_b,
+                rotation=turn if len(self.turns) > 1 else None,
             )
         )
         for index in gb.members:
             robot = self.robots[index]
+            robot.frame_pos = turn_pos(robot.frame_pos, turn)
             robot.frame_pos = (robot.frame_pos[0] + offset[0], robot.frame_pos[1] + offset[1])
+            robot.heading = Heading((robot.heading + turn) % 4)
+            robot.turn = (robot.turn - turn) % 4
         ga.members = sorted(ga.members + gb.members)
         ga.map = joined
         self.groups.remove(gb)
         return True
+
+    def true_alignment(self, ga: Group, gb: Group) -> tuple[tuple[int, int], int]:
+        """Truth (simulator only): the offset and turn that carry B's frame onto A's.
+
+        A frame is its key robot's: origin at its start, north at its true turn.
+        """
+        a, b = self.robots[ga.key], self.robots[gb.key]
+        gap = tuple(np.subtract(b.start, a.start).tolist())
+        return turn_pos(gap, -a.turn), (b.turn - a.turn) % 4
 
     # -- the end -----------------------------------------------------------------
 
@@ -252,9 +300,9 @@ class Simulation:
 
     def map_accuracy(self, group: Group) -> float:
         """Share of the map's known cells that agree with the truth, placed by the key's start."""
-        return map_accuracy(
-            group.map, self.robots[group.key].start, self.world, self.config.landmarks
-        )
+        key = self.robots[group.key]
+        local = turned_map(group.map, self.config.landmarks, key.turn)  # to true north
+        return map_accuracy(local, key.start, self.world, self.config.landmarks)
 
 
 def _frame_of(local: LocalMap, index: tuple[int, int]) -> tuple[int, int]:
