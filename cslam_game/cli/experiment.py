@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..core import landmarks, planning
+from .options import add_issue6_options
 from ..errors import CslamError
 from ..experiments.executors import EXECUTORS, default_jobs
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
@@ -68,6 +69,7 @@ def add_parser(sub) -> None:
         metavar="N",
         help="safety cap on steps (default 50 x free cells + 100)",
     )
+    add_issue6_options(g, many=True)
     others = [p for p in CELL_PARAMS if p not in OPTION]
     g.add_argument(
         "--set",

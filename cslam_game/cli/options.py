@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..config import SimConfig, parse_starts
+from ..config import HEADINGS, SimConfig, parse_starts
 from ..core import landmarks, planning
 
 DEFAULTS = SimConfig()
@@ -69,6 +69,50 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="safety cap on steps (default 50 x free cells + 100)",
     )
+    add_issue6_options(g)
+
+
+def add_issue6_options(g, many: bool = False) -> None:
+    """Headings and communication (issue 6); ``many``: each option takes a list (experiments)."""
+    nargs = "+" if many else None
+    g.add_argument(
+        "--headings",
+        nargs=nargs,
+        default=None if many else DEFAULTS.headings,
+        choices=HEADINGS,
+        help="start headings: north (thesis: all robots face north) or random (seeded; "
+        f"matching then tries all four rotations) (default {DEFAULTS.headings})",
+    )
+    g.add_argument(
+        "--comm-range",
+        nargs=nargs,
+        type=comm_range,
+        default=None,
+        metavar="STEPS",
+        help="communication range in grid steps, Manhattan distance through walls; "
+        "0: no communication; 'none': unlimited (default none, as the thesis)",
+    )
+    g.add_argument(
+        "--comm-loss",
+        nargs=nargs,
+        type=float,
+        default=None if many else DEFAULTS.comm_loss,
+        metavar="P",
+        help="probability 0-1 that one exchange of maps between two groups is lost "
+        f"in a step, seeded (default {DEFAULTS.comm_loss:g})",
+    )
+
+
+def comm_range(text: str) -> int | None:
+    """``--comm-range``: a whole number of grid steps, or ``none``/``inf`` for unlimited."""
+    if text.strip().lower() in ("none", "inf", "unlimited"):
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number of grid steps or 'none', got {text!r}"
+        ) from None
 
 
 def config_from_args(args: argparse.Namespace) -> SimConfig:
@@ -84,4 +128,7 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
         strategy=args.strategy,
         landmarks=args.landmarks,
         max_steps=args.max_steps,
+        headings=args.headings,
+        comm_range=args.comm_range,
+        comm_loss=args.comm_loss,
     )

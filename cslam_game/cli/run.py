@@ -45,9 +45,10 @@ def summary(r: RunResult) -> str:
     ]
     for m in r.merges:
         mark = "correct" if m.correct else "WRONG"
+        turned = f", B turned {90 * m.rotation} deg" if m.rotation is not None else ""
         lines.append(
             f"  step {m.step:4d}: robots {m.robots[0]} + {m.robots[1]} at {m.percent:.0f}%, "
-            f"offset {m.offset[0]:+d},{m.offset[1]:+d} ({mark})"
+            f"offset {m.offset[0]:+d},{m.offset[1]:+d}{turned} ({mark})"
         )
     lines.append(f"time {r.elapsed_s * 1000:.1f} ms (matching {r.match_s * 1000:.1f} ms)")
     return "\n".join(lines)

@@ -28,7 +28,8 @@ CELL_PARAMS: tuple[str, ...] = tuple(p for p in PARAMS if p not in FIXED)
 #: the option that sets each field (for messages); others are set with --set FIELD=...
 OPTION = {"map": "--maps", "robots": "--robots", "ws": "--ws", "ap": "--ap",
           "strategy": "--strategy", "landmarks": "--landmarks",
-          "max_steps": "--max-steps"}  # fmt: skip
+          "max_steps": "--max-steps", "headings": "--headings", "comm_range": "--comm-range",
+          "comm_loss": "--comm-loss"}  # fmt: skip
 
 DEFAULT = SimConfig()
 
