@@ -13,11 +13,11 @@ import sys
 from pathlib import Path
 
 from ..core import landmarks, planning
-from .options import add_issue6_options
 from ..errors import CslamError
 from ..experiments.executors import EXECUTORS, default_jobs
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
 from ..experiments.runner import KINDS, Experiment, grid_for, run_experiment
+from .options import add_issue6_options
 
 _KIND_HELP = {
     "robots": "Table 5.1 / Figures 5.2-5.5: steps vs robots (default maps map1-map5, "
