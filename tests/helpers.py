@@ -57,3 +57,15 @@ def assert_map_matches_truth(local, anchor, w, table="thesis", complete=False):
     if complete:
         for r, c in w.free_list():
             assert local.get(r - anchor[0], c - anchor[1]) == truth_code(w, r, c, table)
+
+
+def turned_value(value: int, k: int, table: str = "thesis") -> int:
+    """A landmark value after the map turns clockwise k times, from the hand-written table."""
+    for mask in range(16):
+        if (mask if table == "mask16" else THESIS.get(mask, 0)) == value:
+            turned = 0
+            for bit in range(4):  # N -> E -> S -> W -> N
+                if mask & (1 << bit):
+                    turned |= 1 << ((bit + k) % 4)
+            return turned if table == "mask16" else THESIS.get(turned, 0)
+    raise ValueError(value)
