@@ -74,8 +74,8 @@ def add_parser(sub) -> None:
         action="append",
         default=[],
         metavar="FIELD=V1,V2",
-        help="sweep any other SimConfig field, e.g. --set merge_guard=true,false "
-        f"(fields: {', '.join(others) or 'none yet'}); repeatable",
+        help="sweep any SimConfig field, values separated by commas; repeatable (fields "
+        f"without an option of their own: {', '.join(others) or 'none yet'})",
     )
     g.add_argument(
         "--runs",

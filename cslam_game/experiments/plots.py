@@ -162,6 +162,7 @@ def line_plots(out: Path, summary, x, swept) -> list[Path]:
     ax_time.set(xlabel=x, ylabel="compute time per run, ms", title=f"compute time vs {x}")
     if ax_ref is not None and ax_ref.lines:
         ax_ref.set_ylabel("thesis time per run, s (dashed)")
+    ax_time.set_ylim(bottom=0)
     for ax in (ax_steps, ax_time):
         ax.grid(alpha=0.3)
     ax_steps.legend(fontsize=7)
