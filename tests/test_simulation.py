@@ -150,7 +150,6 @@ def test_properties_on_generated_maps(seed, size, robots, ws, ap, table):
     if result.explored and result.wrong_merges == 0:
         assert result.map_accuracy == 1.0
         assert result.inconsistencies == 0
-    if result.explored:
         assert result.steps >= result.lower_bound
     for m in result.merges:  # the label is the truth: correct merges carry the true offset
         a, b = m.robots

@@ -11,7 +11,10 @@ from __future__ import annotations
 from .directions import DIRECTIONS, Heading
 from .local_map import YELLOW, LocalMap
 
-STRATEGIES = ("thesis",)
+#: ``thesis``: the thesis's rule per robot. ``coordinated``: robots sharing a map split
+#: the yellow fields (module ``coordination``). ``oracle``: all robots share one map
+#: from step 0 (relative poses known) and coordinate: a best-case reference only.
+STRATEGIES = ("thesis", "coordinated", "oracle")
 
 HEADINGS = tuple(Heading)
 #: per heading, the moves in order of preference: left, straight, right, back
@@ -29,10 +32,17 @@ def neighbour_yellow(local: LocalMap, pos: tuple[int, int], heading: Heading) ->
 
 
 def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Heading | None:
-    """BFS over known free cells; the first move of the path to the nearest yellow field.
+    """The first move of the BFS path to the nearest yellow field (None: none reachable)."""
+    found = nearest_yellow(local, pos)
+    return None if found is None else found[0]
 
-    Each queued cell carries the first move that reached it, so no path is rebuilt.
-    Returns None when no yellow field is reachable in the map.
+
+def nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> tuple[Heading, tuple[int, int]] | None:
+    """BFS over known free cells to the nearest yellow field: (first move, that field).
+
+    Each queued cell carries the first move that reached it, so no path is rebuilt;
+    the search stops at the first yellow field it discovers (FIFO: the one a
+    textbook BFS would dequeue first).
     """
     flat, width = local.padded_flat()
     r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
@@ -44,7 +54,7 @@ def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Headi
     seen[start] = 1
     cells, moves = [start], [-1]
     i = 0
-    while i < len(cells):  # a yellow is returned when discovered: FIFO order, same as dequeued
+    while i < len(cells):
         cell, move = cells[i], moves[i]
         i += 1
         for d, delta in enumerate(deltas):
@@ -54,16 +64,69 @@ def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Headi
             seen[nxt] = 1
             code = flat[nxt]
             if code == YELLOW:
-                return HEADINGS[d if move < 0 else move]
+                return HEADINGS[d if move < 0 else move], _frame_cell(local, nxt, width)
             if code >= 0:
                 cells.append(nxt)
                 moves.append(d if move < 0 else move)
     return None
 
 
+def yellow_distances(
+    local: LocalMap, pos: tuple[int, int]
+) -> dict[tuple[int, int], tuple[int, int]]:
+    """Every reachable yellow field -> (path length, first move), by one BFS over free cells.
+
+    Unlike ``nearest_yellow`` the search passes through yellow fields (they are
+    known free) and runs to the end: coordination needs all distances.
+    """
+    flat, width = local.padded_flat()
+    r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
+    if not (0 < r < len(flat) // width - 1 and 0 < c < width - 1):
+        return {}
+    start = r * width + c
+    deltas = (-width, 1, width, -1)
+    seen = bytearray(len(flat))
+    seen[start] = 1
+    cells, moves, dists = [start], [-1], [0]
+    found: dict[tuple[int, int], tuple[int, int]] = {}
+    i = 0
+    while i < len(cells):
+        cell, move, dist = cells[i], moves[i], dists[i]
+        i += 1
+        for d, delta in enumerate(deltas):
+            nxt = cell + delta
+            if seen[nxt]:
+                continue
+            seen[nxt] = 1
+            code = flat[nxt]
+            if code == YELLOW or code >= 0:
+                first = d if move < 0 else move
+                if code == YELLOW:
+                    found[_frame_cell(local, nxt, width)] = (dist + 1, first)
+                cells.append(nxt)
+                moves.append(first)
+                dists.append(dist + 1)
+    return found
+
+
+def _frame_cell(local: LocalMap, index: int, width: int) -> tuple[int, int]:
+    """A padded flat index -> frame coordinates."""
+    row, col = divmod(index, width)
+    return row - 1 - local.origin[0], col - 1 - local.origin[1]
+
+
 def plan_thesis(local: LocalMap, pos: tuple[int, int], heading: Heading) -> Heading | None:
     """The thesis strategy for one robot; None means stay (nothing left to explore)."""
+    planned = plan_thesis_target(local, pos, heading)
+    return None if planned is None else planned[0]
+
+
+def plan_thesis_target(
+    local: LocalMap, pos: tuple[int, int], heading: Heading
+) -> tuple[Heading, tuple[int, int]] | None:
+    """The thesis strategy's move and the yellow field it heads for."""
     move = neighbour_yellow(local, pos, heading)
     if move is not None:
-        return move
-    return first_step_to_nearest_yellow(local, pos)
+        dr, dc = DIRECTIONS[move]
+        return move, (pos[0] + dr, pos[1] + dc)
+    return nearest_yellow(local, pos)

@@ -18,13 +18,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import SimConfig
+from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
 from .pair_matching import PairMatcher
-from .planning import plan_thesis
+from .planning import plan_thesis_target
 from .result import MergeRecord, RunResult
 from .sensing import sense
 from .world import WorldMap
@@ -40,6 +41,8 @@ class Robot:
     frame_pos: tuple[int, int] = (0, 0)
     heading: Heading = Heading.N
     trail: list[tuple[int, int]] = field(default_factory=list)
+    #: the yellow field it heads for, in its group's frame (None: nothing to explore)
+    target: tuple[int, int] | None = None
 
 
 @dataclass
@@ -67,7 +70,12 @@ class Simulation:
         self.rng = np.random.default_rng(config.seed)
         starts = choose_starts(self.world, config, self.rng)
         self.robots = [Robot(i, s, s, trail=[s]) for i, s in enumerate(starts)]
-        self.groups = [Group([r.index], LocalMap.initial()) for r in self.robots]
+        if config.strategy == "oracle":  # relative poses known: one shared map from step 0
+            self.groups = [Group([r.index for r in self.robots], LocalMap.initial())]
+            for robot in self.robots:
+                robot.frame_pos = (robot.start[0] - starts[0][0], robot.start[1] - starts[0][1])
+        else:
+            self.groups = [Group([r.index], LocalMap.initial()) for r in self.robots]
         self.step_count = 0
         self.finished = False
         self.explored = False
@@ -93,7 +101,7 @@ class Simulation:
         if self.finished:
             return
         t0 = time.perf_counter()
-        moves = [self._plan(robot) for robot in self.robots]
+        moves = self._plan()
         for robot, move in zip(self.robots, moves):
             self._move(robot, move)
         for robot in self.robots:
@@ -115,8 +123,19 @@ class Simulation:
                 return group
         raise KeyError(robot)
 
-    def _plan(self, robot: Robot) -> Heading | None:
-        return plan_thesis(self.group_of(robot.index).map, robot.frame_pos, robot.heading)
+    def _plan(self) -> list[Heading | None]:
+        """Every robot's move, planned on the maps as they stand at the start of the step."""
+        moves: list[Heading | None] = [None] * len(self.robots)
+        for group in self.groups:
+            members = [self.robots[i] for i in group.members]
+            if self.config.strategy == "thesis" or len(members) == 1:
+                plans = [plan_thesis_target(group.map, r.frame_pos, r.heading) for r in members]
+            else:
+                positions = [r.frame_pos for r in members]
+                plans = assign_targets(group.map, positions, [r.target for r in members])
+            for robot, plan in zip(members, plans):
+                moves[robot.index], robot.target = plan if plan is not None else (None, None)
+        return moves
 
     def _move(self, robot: Robot, move: Heading | None) -> None:
         """Move in the true world; a move into a true wall fails (sensing records the wall)."""
@@ -207,6 +226,8 @@ class Simulation:
         for index in gb.members:
             robot = self.robots[index]
             robot.frame_pos = (robot.frame_pos[0] + offset[0], robot.frame_pos[1] + offset[1])
+            if robot.target is not None:
+                robot.target = (robot.target[0] + offset[0], robot.target[1] + offset[1])
         ga.members = sorted(ga.members + gb.members)
         ga.map = joined
         self.groups.remove(gb)
