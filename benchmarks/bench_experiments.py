@@ -63,8 +63,9 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             wall, engine, rows = one_run(args, Path(tmp) / "t51")
         jobs = 1 if args.executor == "serial" else args.jobs
+        share = engine / jobs
         print(f"  {rows} runs: wall {wall:.2f} s; engine {engine:.2f} s CPU "
-              f"(/{jobs} jobs = {engine / jobs:.2f} s); the rest {wall - engine / jobs:.2f} s")  # fmt: skip
+              f"(/{jobs} jobs = {share:.2f} s); the rest {wall - share:.2f} s")  # fmt: skip
         best = wall if best is None else min(best, wall)
     verdict = "meets" if best <= TARGET_S else "MISSES"
     print(f"best wall time {best:.2f} s: {verdict} the target of {TARGET_S:.0f} s")

@@ -250,3 +250,13 @@ def test_confidence_interval():
     assert t_critical(10**6) == pytest.approx(1.96, abs=1e-3)
     ts = [t_critical(df) for df in range(1, 400)]
     assert all(a >= b for a, b in zip(ts, ts[1:]))
+
+
+def test_set_sweeps_any_field_like_its_own_option(tmp_path, tiny, capsys):
+    common = ("sweep", "--maps", tiny, "--runs", 2, "--no-plots", "--quiet")
+    assert run_cli(capsys, *common, "--out", tmp_path / "a", "--ws", 3, 4)[0] == 0
+    assert run_cli(capsys, *common, "--out", tmp_path / "b", "--set", "ws=3,4")[0] == 0
+    a, b = (read_rows(tmp_path / n / "results.csv") for n in "ab")
+    assert without_timing(a) == without_timing(b) and {r["ws"] for r in a} == {"3", "4"}
+    code, _, err = run_cli(capsys, *common, "--out", tmp_path / "c", "--set", "ws=x")
+    assert code == 2 and "--set ws=x" in err

@@ -167,7 +167,7 @@ class DaskExecutor:
 
         if self.scheduler:
             try:
-                self.client = Client(self.scheduler, timeout=30)
+                self.client = Client(self.scheduler, timeout=10)
             except (OSError, TimeoutError) as err:
                 raise CslamError(f"--scheduler {self.scheduler}: cannot connect ({err})") from None
         else:
