@@ -1,0 +1,194 @@
+"""Text on screen: fonts, the status bar, legend, log, help overlay and banner.
+
+Fonts are pygame's bundled default font (``Font(None, size)``), each size
+created once; rendered strings are cached, since most of them repeat from
+frame to frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pygame
+
+from . import palette
+from .sprites import fill_colour
+
+SMALL, NORMAL, LARGE = 16, 20, 28
+
+
+class Text:
+    """Fonts by size and a bounded cache of rendered strings."""
+
+    def __init__(self) -> None:
+        self._fonts: dict[int, pygame.font.Font] = {}
+        self._cache: dict[tuple, pygame.Surface] = {}
+
+    def font(self, size: int) -> pygame.font.Font:
+        font = self._fonts.get(size)
+        if font is None:
+            font = self._fonts[size] = pygame.font.Font(None, size)
+        return font
+
+    def render(self, text: str, size: int = NORMAL, colour=palette.TEXT) -> pygame.Surface:
+        key = (text, size, colour)
+        surface = self._cache.get(key)
+        if surface is None:
+            if len(self._cache) > 1000:
+                self._cache.clear()
+            surface = self._cache[key] = self.font(size).render(text, True, colour)
+        return surface
+
+    def draw(
+        self, target: pygame.Surface, text: str, pos, size: int = NORMAL, colour=palette.TEXT
+    ) -> pygame.Rect:
+        return target.blit(self.render(text, size, colour), pos)
+
+    def width(self, text: str, size: int = NORMAL) -> int:
+        return self.render(text, size).get_width()
+
+    def clipped(self, text: str, size: int, max_width: int) -> str:
+        """``text`` shortened with an ellipsis to fit ``max_width`` pixels."""
+        if self.width(text, size) <= max_width:
+            return text
+        while text and self.width(text + "…", size) > max_width:
+            text = text[:-1]
+        return text + "…"
+
+
+@dataclass
+class Status:
+    """What the status bar says (built by the app from the snapshot)."""
+
+    step: int
+    state: str  #: "running", "paused" or "finished"
+    merges: int
+    wrong: int
+    fps: float
+    speed: str
+    pairs: list[tuple[str, float | None]]  #: ("1-2", percent), best first
+    ap: float
+    title: str
+
+
+_STATE_COLOUR = {"running": palette.RUNNING, "paused": palette.PAUSED, "finished": palette.FINISHED}
+
+
+def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status) -> None:
+    target.fill(palette.PANEL_BG, rect)
+    x, y = rect.x + 10, rect.y + 5
+    parts = [
+        (f"step {s.step}", palette.TEXT),
+        (s.state, _STATE_COLOUR.get(s.state, palette.TEXT)),
+        (f"merges {s.merges}", palette.TEXT),
+        (f"wrong {s.wrong}", palette.MATCH_WRONG if s.wrong else palette.TEXT),
+        (f"speed {s.speed}", palette.TEXT),
+        (f"{s.fps:.0f} fps", palette.TEXT_DIM),
+        (s.title, palette.TEXT_DIM),
+        ("H: help", palette.TEXT_DIM),
+    ]
+    for label, colour in parts:
+        x = text.draw(target, label, (x, y), NORMAL, colour).right + 18
+    line = "best match (AP {:g}%): ".format(s.ap) + _pairs_text(s.pairs)
+    text.draw(
+        target,
+        text.clipped(line, SMALL, rect.width - 20),
+        (rect.x + 10, y + 21),
+        SMALL,
+        palette.TEXT_DIM,
+    )
+
+
+def _pairs_text(pairs: list[tuple[str, float | None]]) -> str:
+    if not pairs:
+        return "all robots share one map"
+    shown = [f"{name} {'…' if p is None else f'{p:.0f}%'}" for name, p in pairs]
+    return "  ".join(shown)
+
+
+LEGEND = (
+    ("unknown", fill_colour(-3)),
+    ("wall", fill_colour(-1)),
+    ("yellow field: free, not visited", fill_colour(-2)),
+    ("visited, with its landmark value", fill_colour(0)),
+    ("matched window, correct merge", palette.MATCH_OK),
+    ("matched window, wrong merge", palette.MATCH_WRONG),
+)
+
+
+def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: int) -> None:
+    y = rect.y
+    text.draw(target, "legend", (rect.x, y), SMALL, palette.TEXT_DIM)
+    y += 16
+    for label, colour in LEGEND:
+        chip = pygame.Rect(rect.x, y + 2, 14, 11)
+        target.fill(palette.OUTLINE, chip.inflate(2, 2))
+        target.fill(colour, chip)
+        text.draw(target, label, (rect.x + 20, y), SMALL)
+        y += 16
+    text.draw(target, "robots: disc = position, nose = heading,", (rect.x, y), SMALL)
+    text.draw(target, "line = trail, X = start of the map's frame", (rect.x, y + 14), SMALL)
+    y += 32
+    x = rect.x
+    for k in range(robots):
+        label = text.render(str(k + 1), SMALL, palette.OUTLINE)
+        chip = pygame.Rect(x, y, max(16, label.get_width() + 4), 14)
+        if chip.right > rect.right:
+            x, y = rect.x, y + 17
+            chip.topleft = (x, y)
+        target.fill(palette.robot_colour(k), chip)
+        target.blit(label, label.get_rect(center=chip.center))
+        x = chip.right + 3
+
+
+def draw_log(
+    target: pygame.Surface, rect: pygame.Rect, text: Text, lines: list[tuple[str, tuple]]
+) -> None:
+    """The newest lines that fit, oldest at the top."""
+    text.draw(target, "log", (rect.x, rect.y), SMALL, palette.TEXT_DIM)
+    fit = max(0, (rect.height - 16) // 15)
+    y = rect.y + 16
+    for line, colour in lines[-fit:] if fit else []:
+        text.draw(target, text.clipped(line, SMALL, rect.width), (rect.x, y), SMALL, colour)
+        y += 15
+
+
+def draw_help(target: pygame.Surface, text: Text, rows: list[tuple[str, str]]) -> None:
+    """A dimmed box in the middle listing every key."""
+    w, h = target.get_size()
+    box = pygame.Rect(0, 0, 460, 60 + 24 * len(rows))
+    box.center = (w // 2, h // 2)
+    shade = pygame.Surface(box.size, pygame.SRCALPHA)
+    shade.fill((10, 12, 16, 235))
+    target.blit(shade, box)
+    pygame.draw.rect(target, palette.TEXT_DIM, box, 1)
+    text.draw(target, "Keys", (box.x + 20, box.y + 14), LARGE)
+    y = box.y + 46
+    for keys, what in rows:
+        text.draw(target, keys, (box.x + 20, y), NORMAL, palette.PAUSED)
+        text.draw(target, what, (box.x + 150, y), NORMAL)
+        y += 24
+
+
+def draw_banner(
+    target: pygame.Surface, rect: pygame.Rect, text: Text, message: str, error: bool
+) -> None:
+    """One line across the top of ``rect``: red for an error, blue for information."""
+    line = text.clipped(message, NORMAL, rect.width - 20)
+    bar = pygame.Rect(rect.x, rect.y, rect.width, 28)
+    target.fill(palette.BANNER_ERROR if error else palette.BANNER_INFO, bar)
+    text.draw(target, line, (bar.x + 10, bar.y + 6), NORMAL)
+
+
+def draw_hint(target: pygame.Surface, rect: pygame.Rect, text: Text, lines: list[str]) -> None:
+    """A centred note over the true map (the start hint)."""
+    surfaces = [text.render(line, NORMAL) for line in lines]
+    box = pygame.Rect(0, 0, max(s.get_width() for s in surfaces) + 30, 22 * len(lines) + 20)
+    box.center = rect.center
+    shade = pygame.Surface(box.size, pygame.SRCALPHA)
+    shade.fill((10, 12, 16, 215))
+    target.blit(shade, box)
+    y = box.y + 10
+    for s in surfaces:
+        target.blit(s, (box.centerx - s.get_width() // 2, y))
+        y += 22

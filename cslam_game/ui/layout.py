@@ -1,0 +1,106 @@
+"""Where everything goes in the window, as plain rectangles (no drawing here).
+
++-----------+----------------------+----------------------+
+| settings  |                      |  panel   panel       |
+|           |      true map        |  (one per robot or   |
+| legend    |                      |   merged group)      |
+| log       |                      |                      |
++-----------+----------------------+----------------------+
+| status bar                                              |
++---------------------------------------------------------+
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pygame
+
+SIDEBAR_W = 250
+STATUS_H = 46
+GAP = 8
+LABEL_H = 18  #: a panel's title line
+MAX_TILE = 40
+MIN_WINDOW = (640, 400)
+
+
+@dataclass(frozen=True)
+class Layout:
+    size: tuple[int, int]
+    settings: pygame.Rect
+    legend: pygame.Rect
+    log: pygame.Rect
+    true_map: pygame.Rect
+    panels: pygame.Rect
+    status: pygame.Rect
+
+
+#: height of the settings widgets column (pygame_gui); the legend and log share the rest
+SETTINGS_H = 330
+LEGEND_H = 150
+
+
+def compute(size: tuple[int, int]) -> Layout:
+    """The rectangles for a window of ``size`` (smaller sizes are laid out as the minimum)."""
+    w, h = max(size[0], MIN_WINDOW[0]), max(size[1], MIN_WINDOW[1])
+    body_h = h - STATUS_H
+    side = pygame.Rect(0, 0, SIDEBAR_W, body_h)
+    settings = pygame.Rect(0, 0, SIDEBAR_W, min(SETTINGS_H, body_h))
+    legend = pygame.Rect(GAP, settings.bottom, SIDEBAR_W - 2 * GAP, LEGEND_H)
+    log = pygame.Rect(
+        GAP, legend.bottom + GAP, SIDEBAR_W - 2 * GAP, side.bottom - legend.bottom - 2 * GAP
+    )
+    main = pygame.Rect(SIDEBAR_W, 0, w - SIDEBAR_W, body_h)
+    half = (main.width - GAP) // 2
+    true_map = pygame.Rect(main.x + GAP, GAP, half - GAP, body_h - 2 * GAP)
+    panels = pygame.Rect(
+        true_map.right + GAP, GAP, main.right - true_map.right - 2 * GAP, body_h - 2 * GAP
+    )
+    status = pygame.Rect(0, body_h, w, STATUS_H)
+    return Layout((w, h), settings, legend, log, true_map, panels, status)
+
+
+def grid_cells(
+    area: pygame.Rect, count: int, shapes: list[tuple[int, int]] | None = None
+) -> list[pygame.Rect]:
+    """``count`` equal cells filling ``area``, the column count chosen for the largest tiles.
+
+    ``shapes`` (rows, cols of each map) lets the choice favour the maps' own aspect.
+    """
+    if count <= 0:
+        return []
+    rows_max = max((s[0] for s in shapes), default=1) if shapes else 1
+    cols_max = max((s[1] for s in shapes), default=1) if shapes else 1
+    best, best_cols = -1.0, 1
+    for cols in range(1, count + 1):
+        rows = math.ceil(count / cols)
+        cell_w = (area.width - GAP * (cols - 1)) / cols
+        cell_h = (area.height - GAP * (rows - 1)) / rows - LABEL_H
+        scale = min(cell_w / cols_max, cell_h / rows_max)
+        if scale > best:
+            best, best_cols = scale, cols
+    cols = best_cols
+    rows = math.ceil(count / cols)
+    cell_w = (area.width - GAP * (cols - 1)) // cols
+    cell_h = (area.height - GAP * (rows - 1)) // rows
+    return [
+        pygame.Rect(
+            area.x + (k % cols) * (cell_w + GAP),
+            area.y + (k // cols) * (cell_h + GAP),
+            cell_w,
+            cell_h,
+        )
+        for k in range(count)
+    ]
+
+
+def fit_tile(box: tuple[int, int], shape: tuple[int, int], max_tile: int = MAX_TILE) -> int:
+    """Largest whole tile size (pixels) at which a grid of ``shape`` fits ``box``; at least 1."""
+    rows, cols = shape
+    return max(1, min(max_tile, box[0] // max(cols, 1), box[1] // max(rows, 1)))
+
+
+def map_box(cell: pygame.Rect) -> pygame.Rect:
+    """The part of a panel cell below its title line, where the map is drawn."""
+    return pygame.Rect(cell.x, cell.y + LABEL_H, cell.width, max(cell.height - LABEL_H, 1))

@@ -1,0 +1,237 @@
+"""Turning map arrays into pixels: tile cache, map painters, robots, matched windows.
+
+Like Minigrid's renderer, a map picture is assembled from per-tile images kept
+in a cache keyed by (cell code, tile size). A painter keeps the picture of one
+map and, when the map's ``version`` moves, repaints only the cells that
+changed; a new size or shape repaints it whole, with one numpy gather.
+Everything here draws on plain surfaces, so what is drawn never depends on the
+video driver.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pygame
+
+from ..core.directions import DIRECTIONS, Heading
+from ..core.local_map import UNKNOWN
+from ..core.world import WorldMap
+from . import palette
+from .snapshot import MapView, RobotView
+from .sprites import MAX_VALUE, SPRITE_SIZE, fill_colour, load_sprites
+
+#: below this tile size a sprite's digit is unreadable: tiles are flat fills
+MIN_SPRITE_TILE = 10
+_LOWEST = UNKNOWN  # codes run from UNKNOWN (-3) up; index = code - _LOWEST
+
+
+def use_portable_smoothscale() -> None:
+    """Same smoothscale result on every CPU (the SIMD backends round differently)."""
+    try:
+        pygame.transform.set_smoothscale_backend("GENERIC")
+    except (AttributeError, ValueError, pygame.error):  # pragma: no cover - old pygame
+        pass
+
+
+class TileCache:
+    """Tile images by (code, size), and per size one array of all of them for fast painting."""
+
+    def __init__(self, sprites: dict[int, pygame.Surface] | None = None):
+        use_portable_smoothscale()
+        self.sprites = sprites if sprites is not None else load_sprites()
+        self._tiles: dict[tuple[int, int], pygame.Surface] = {}
+        self._atlas: dict[int, np.ndarray] = {}
+
+    def tile(self, code: int, size: int) -> pygame.Surface:
+        code = _clip(code)
+        key = (code, size)
+        tile = self._tiles.get(key)
+        if tile is None:
+            tile = self._make(code, size)
+            self._tiles[key] = tile
+        return tile
+
+    def _make(self, code: int, size: int) -> pygame.Surface:
+        if size < MIN_SPRITE_TILE:
+            tile = pygame.Surface((size, size))
+            tile.fill(fill_colour(code))
+            return tile
+        sprite = self.sprites[code]
+        if size == SPRITE_SIZE:
+            return sprite.copy()
+        return pygame.transform.smoothscale(sprite, (size, size))
+
+    def atlas(self, size: int) -> np.ndarray:
+        """(codes, size, size, 3) uint8: row-major pixels of every code's tile."""
+        atlas = self._atlas.get(size)
+        if atlas is None:
+            codes = range(_LOWEST, MAX_VALUE + 1)
+            atlas = np.stack(
+                [pygame.surfarray.array3d(self.tile(c, size)).swapaxes(0, 1) for c in codes]
+            )
+            self._atlas[size] = atlas
+        return atlas
+
+
+def _clip(code: int) -> int:
+    return min(max(int(code), _LOWEST), MAX_VALUE)
+
+
+def paint_grid(grid: np.ndarray, tile: int, tiles: TileCache) -> pygame.Surface:
+    """The whole picture of a code grid, gathered from the tile atlas in one go."""
+    h, w = grid.shape
+    index = np.clip(grid, _LOWEST, MAX_VALUE).astype(np.intp) - _LOWEST
+    pixels = tiles.atlas(tile)[index]  # (h, w, tile, tile, 3)
+    image = np.ascontiguousarray(pixels.transpose(0, 2, 1, 3, 4).reshape(h * tile, w * tile, 3))
+    return pygame.image.frombytes(image.tobytes(), (w * tile, h * tile), "RGB")
+
+
+class MapPainter:
+    """Keeps one local map's picture; repaints only the cells that changed since last time."""
+
+    def __init__(self, tiles: TileCache):
+        self.tiles = tiles
+        self.surface: pygame.Surface | None = None
+        self._grid: np.ndarray | None = None
+        self._tile = 0
+        self.repainted = 0  #: cells painted on the last call (for tests and the benchmark)
+
+    def paint(self, view: MapView, tile: int) -> pygame.Surface:
+        grid = view.grid
+        if self.surface is None or tile != self._tile or self._grid.shape != grid.shape:
+            self.surface = paint_grid(grid, tile, self.tiles)
+            self.repainted = grid.size
+        elif self._grid is not grid:
+            rows, cols = np.nonzero(self._grid != grid)
+            self.surface.fblits(
+                [
+                    (self.tiles.tile(grid[r, c], tile), (c * tile, r * tile))
+                    for r, c in zip(rows.tolist(), cols.tolist())
+                ]
+            )
+            self.repainted = len(rows)
+        else:
+            self.repainted = 0
+        self._grid, self._tile = grid, tile
+        return self.surface
+
+
+class TrueMapPainter:
+    """The true map with every robot's trail; new trail pieces are added, old ones kept."""
+
+    def __init__(self, tiles: TileCache):
+        self.tiles = tiles
+        self.surface: pygame.Surface | None = None
+        self._key: tuple | None = None
+        self._drawn: dict[int, int] = {}
+
+    def paint(
+        self, world: WorldMap, robots: tuple[RobotView, ...], tile: int, generation: int
+    ) -> pygame.Surface:
+        key = (id(world), tile, generation, len(robots))
+        if key != self._key:
+            self.surface = self._base(world, tile)
+            self._key, self._drawn = key, {}
+        for robot in robots:
+            self._trail(robot, tile)
+        return self.surface
+
+    def _base(self, world: WorldMap, tile: int) -> pygame.Surface:
+        codes = np.where(world.free, 0, -1).astype(np.int8)
+        base = paint_grid(codes, tile, _FlatTrueTiles())
+        return base
+
+    def _trail(self, robot: RobotView, tile: int) -> None:
+        done = self._drawn.get(robot.index, 0)
+        n = robot.trail_len
+        if n - done < 1:
+            return
+        path = robot.trail[max(done - 1, 0) : n]
+        width = max(1, tile // 5)
+        colour = palette.robot_colour(robot.index)
+        points = [cell_centre(cell, tile) for cell in path]
+        if len(points) >= 2:
+            pygame.draw.lines(self.surface, colour, False, points, width)
+        self._drawn[robot.index] = n
+
+
+class _FlatTrueTiles(TileCache):
+    """True-map tiles: plain free and wall squares with a faint grid line (no digits)."""
+
+    def __init__(self) -> None:
+        self._tiles, self._atlas, self.sprites = {}, {}, {}
+
+    def _make(self, code: int, size: int) -> pygame.Surface:
+        surface = pygame.Surface((size, size))
+        fill, edge = (
+            (palette.FREE, palette.FREE_EDGE) if code >= 0 else (palette.WALL, palette.WALL_EDGE)
+        )
+        surface.fill(edge if size >= 6 else fill)
+        if size >= 6:
+            surface.fill(fill, pygame.Rect(0, 0, size - 1, size - 1))
+        return surface
+
+
+def cell_centre(cell: tuple[int, int], tile: int) -> tuple[int, int]:
+    """Pixel centre of array cell (row, col) in a picture of ``tile``-pixel tiles."""
+    return cell[1] * tile + tile // 2, cell[0] * tile + tile // 2
+
+
+def draw_robot(
+    surface: pygame.Surface,
+    cell: tuple[int, int],
+    tile: int,
+    colour,
+    heading: Heading,
+    offset=(0, 0),
+) -> None:
+    """A disc in the robot's colour with a dark nose toward its heading; its centre keeps the colour."""
+    cx, cy = cell_centre(cell, tile)
+    cx, cy = cx + offset[0], cy + offset[1]
+    if tile < 5:
+        surface.fill(colour, pygame.Rect(cx - tile // 2, cy - tile // 2, tile, tile))
+        return
+    radius = max(2, int(tile * 0.4))
+    pygame.draw.circle(surface, palette.OUTLINE, (cx, cy), radius + 1)
+    pygame.draw.circle(surface, colour, (cx, cy), radius)
+    dr, dc = DIRECTIONS[heading]
+    nose = (cx + int(dc * radius * 0.6), cy + int(dr * radius * 0.6))
+    pygame.draw.circle(surface, palette.OUTLINE, nose, max(1, radius // 3))
+
+
+def draw_start(
+    surface: pygame.Surface, cell: tuple[int, int], tile: int, colour, offset=(0, 0)
+) -> None:
+    """The thesis's X on a robot's start cell."""
+    if tile < 6:
+        return
+    x, y = cell[1] * tile + offset[0], cell[0] * tile + offset[1]
+    pad = max(2, tile // 5)
+    width = max(1, tile // 8)
+    for a, b in (
+        ((x + pad, y + pad), (x + tile - pad - 1, y + tile - pad - 1)),
+        ((x + tile - pad - 1, y + pad), (x + pad, y + tile - pad - 1)),
+    ):
+        pygame.draw.line(surface, palette.OUTLINE, a, b, width + 2)
+        pygame.draw.line(surface, colour, a, b, width)
+
+
+def draw_window(
+    surface: pygame.Surface, top_left: tuple[int, int], ws: int, tile: int, colour, offset=(0, 0)
+) -> None:
+    """Outline of a WS x WS matched window whose top-left array cell is ``top_left``."""
+    rect = pygame.Rect(
+        top_left[1] * tile + offset[0], top_left[0] * tile + offset[1], ws * tile, ws * tile
+    )
+    width = max(2, min(4, tile // 4))
+    pygame.draw.rect(surface, palette.OUTLINE, rect.inflate(2 * width, 2 * width), width)
+    pygame.draw.rect(surface, colour, rect.inflate(width, width), width)
+
+
+def fit_surface(surface: pygame.Surface, box: tuple[int, int]) -> pygame.Surface:
+    """Shrink a picture that is larger than ``box`` (only when even 1-pixel tiles overflow)."""
+    w, h = surface.get_size()
+    if w <= box[0] and h <= box[1]:
+        return surface
+    scale = min(box[0] / w, box[1] / h)
+    return pygame.transform.scale(surface, (max(1, int(w * scale)), max(1, int(h * scale))))

@@ -1,0 +1,125 @@
+"""Best match percentage of every unmerged pair, for the status bar.
+
+The simulation only asks the matcher whether a pair reaches AP; the status bar
+shows how close each pair is, which needs the full best match (``min_agree``
+0). On big maps that costs up to a few hundred milliseconds a pair, so results
+are cached by both maps' (uid, version) and, in the window, computed in a
+background thread that the frame never waits for: a shown value may be a
+little older than the maps.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+from ..core.matching import best_match
+from .snapshot import MapView, Snapshot
+
+Pair = tuple[int, int]  #: the two groups' keys, 0-based, lower first
+
+
+def pair_stamp(a: MapView, b: MapView) -> tuple[int, int, int, int]:
+    return (a.uid, a.version, b.uid, b.version)
+
+
+def best_percent(a: MapView, b: MapView, ws: int) -> float | None:
+    """The best window pair's percentage, None while a map is smaller than WS x WS."""
+    match = best_match(a.grid, b.grid, ws)
+    return None if match is None else match.percent
+
+
+class MatchStats:
+    """Percentages by pair; ``refresh`` computes what changed (all of it, or within a budget)."""
+
+    def __init__(self) -> None:
+        self._values: dict[Pair, tuple[tuple, float | None]] = {}
+        self._ws = 0
+
+    def refresh(self, shot: Snapshot, budget_s: float | None = None) -> None:
+        if shot.ws != self._ws:
+            self._values.clear()
+            self._ws = shot.ws
+        deadline = None if budget_s is None else time.perf_counter() + budget_s
+        for a, b in unmerged(shot):
+            stamp = pair_stamp(a, b)
+            old = self._values.get((a.key, b.key))
+            if old is not None and old[0] == stamp:
+                continue
+            self._values[(a.key, b.key)] = (stamp, best_percent(a, b, shot.ws))
+            if deadline is not None and time.perf_counter() >= deadline:
+                return
+
+    def percents(self, shot: Snapshot) -> list[tuple[Pair, float | None]]:
+        """(pair, percent) for the snapshot's unmerged pairs, best first; unknown ones last."""
+        out = []
+        for a, b in unmerged(shot):
+            value = self._values.get((a.key, b.key))
+            out.append(((a.key, b.key), None if value is None else value[1]))
+        return sorted(out, key=lambda item: -1.0 if item[1] is None else -item[1])
+
+    def reset(self) -> None:
+        self._values.clear()
+
+
+def unmerged(shot: Snapshot) -> list[tuple[MapView, MapView]]:
+    gs = shot.groups
+    return [(gs[i], gs[j]) for i in range(len(gs)) for j in range(i + 1, len(gs))]
+
+
+class ThreadedStats(MatchStats):
+    """Computes in a daemon thread on the newest snapshot it was shown."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._lock = threading.Condition()
+        self._latest: Snapshot | None = None
+        self._closed = False
+        self._thread = threading.Thread(target=self._work, name="cslam-stats", daemon=True)
+        self._thread.start()
+
+    def refresh(self, shot: Snapshot, budget_s: float | None = None) -> None:
+        with self._lock:
+            if shot is not self._latest:
+                self._latest = shot
+                self._lock.notify_all()
+
+    def percents(self, shot: Snapshot) -> list[tuple[Pair, float | None]]:
+        with self._lock:
+            return super().percents(shot)
+
+    def reset(self) -> None:
+        with self._lock:
+            super().reset()
+
+    def close(self) -> None:
+        with self._lock:
+            self._closed = True
+            self._lock.notify_all()
+        self._thread.join(timeout=5)
+
+    def _work(self) -> None:
+        done = None
+        while True:
+            with self._lock:
+                while not self._closed and self._latest is done:
+                    self._lock.wait()
+                if self._closed:
+                    return
+                shot = self._latest
+                if shot.ws != self._ws:
+                    self._values.clear()
+                    self._ws = shot.ws
+                todo = [
+                    (a, b)
+                    for a, b in unmerged(shot)
+                    if self._values.get((a.key, b.key), ((),))[0] != pair_stamp(a, b)
+                ]
+            for a, b in todo:
+                value = best_percent(a, b, shot.ws)
+                with self._lock:
+                    self._values[(a.key, b.key)] = (pair_stamp(a, b), value)
+                    if self._closed or self._latest is not shot:
+                        break
+            else:
+                done = shot
