@@ -127,9 +127,8 @@ class App:
         if not self.autoplay:
             return
         if self.paused or self.snapshot.finished:
-            self.runner.request(0)
             self._credit = 0.0
-            return
+            return  # a single step asked for by Right / S stays pending
         if self.speed is None:
             self.runner.request(UNLIMITED)
             return
@@ -157,10 +156,8 @@ class App:
         self._draw_true_map(target, lay.true_map, shot)
         self._draw_panels(target, lay.panels, shot)
         legend = lay.legend.move(0, self.panel.bottom - lay.legend.y)
-        hud.draw_legend(target, legend, self.text, len(shot.robots))
-        log_rect = pygame.Rect(
-            lay.log.x, legend.bottom + 8, lay.log.width, lay.status.y - legend.bottom - 16
-        )
+        below = hud.draw_legend(target, legend, self.text, len(shot.robots))
+        log_rect = pygame.Rect(lay.log.x, below + 6, lay.log.width, lay.status.y - below - 12)
         hud.draw_log(target, log_rect, self.text, self.log)
         hud.draw_status(target, lay.status, self.text, self.status())
         self.manager.draw_ui(target)
@@ -389,6 +386,8 @@ class App:
 
     def toggle_pause(self) -> None:
         self.paused = not self.paused
+        if self.paused:
+            self.runner.request(0)  # stop at once, even at full speed in the worker
 
     def step_once(self) -> None:
         if self.paused and not self.snapshot.finished:
@@ -411,13 +410,13 @@ class App:
         self._credit = 0.0
         self._finished_logged = False
         self.place_next = 0 if config.starts is None else self.place_next
+        self.panel.show(config)
         self._log_start()
         self._caption()
         return True
 
     def new_starts(self) -> None:
-        if self.restart(self.config.replace(seed=self.config.seed + 1, starts=None)):
-            self.panel.set_value("seed", self.config.seed)
+        self.restart(self.config.replace(seed=self.config.seed + 1, starts=None))
 
     def apply_settings(self) -> None:
         try:

@@ -83,13 +83,15 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         (f"merges {s.merges}", palette.TEXT),
         (f"wrong {s.wrong}", palette.MATCH_WRONG if s.wrong else palette.TEXT),
         (f"speed {s.speed}", palette.TEXT),
-        (f"{s.fps:.0f} fps", palette.TEXT_DIM),
+        (f"{s.fps:.0f} fps" if s.fps > 0 else "", palette.TEXT_DIM),
         (s.title, palette.TEXT_DIM),
         ("H: help", palette.TEXT_DIM),
     ]
     for label, colour in parts:
+        if not label:
+            continue
         x = text.draw(target, label, (x, y), NORMAL, colour).right + 18
-    line = "best match (AP {:g}%): ".format(s.ap) + _pairs_text(s.pairs)
+    line = f"best match (AP {s.ap:g}%): " + _pairs_text(s.pairs)
     text.draw(
         target,
         text.clipped(line, SMALL, rect.width - 20),
@@ -116,7 +118,8 @@ LEGEND = (
 )
 
 
-def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: int) -> None:
+def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: int) -> int:
+    """Draw the colour legend from the top of ``rect``; returns the y below it."""
     y = rect.y
     text.draw(target, "legend", (rect.x, y), SMALL, palette.TEXT_DIM)
     y += 16
@@ -139,6 +142,7 @@ def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: i
         target.fill(palette.robot_colour(k), chip)
         target.blit(label, label.get_rect(center=chip.center))
         x = chip.right + 3
+    return y + 18
 
 
 def draw_log(

@@ -162,13 +162,22 @@ class SettingsPanel:
         """Set a widget as a user would (tests, and the app after N changes the seed)."""
         widget = self.widgets[name]
         if isinstance(widget, UIHorizontalSlider):
-            widget.set_current_value(value)
+            spec = SLIDERS[name]
+            widget.set_current_value(min(max(int(value), spec.low), spec.high))
             self.labels[name].set_text(f"{SLIDERS[name].label} {int(widget.get_current_value())}")
         elif isinstance(widget, UIDropDownMenu):
             widget.selected_option = (str(value), str(value))
             widget.rebuild()
         else:
             widget.set_text(str(value))
+
+    def show(self, config: SimConfig) -> None:
+        """Make the widgets show ``config`` (after a restart by key, click or code)."""
+        for name in self.widgets:
+            value = _map_label(config.map) if name == "map" else getattr(config, name)
+            if isinstance(value, bool):
+                value = "on" if value else "off"
+            self.set_value(name, "" if value is None else value)
 
     def typing(self) -> bool:
         """True while a text field has the keyboard (game keys must not fire then)."""
@@ -187,9 +196,11 @@ class SettingsPanel:
 
     def _map(self, base: SimConfig, seed: int):
         name = self.value("map")
-        if name == RANDOM:
-            return random_map(seed)
-        return name
+        if name != RANDOM:
+            return name
+        if isinstance(base.map, WorldMap) and seed == base.seed:
+            return base.map  # the map on screen (a generated one, or one given in code)
+        return random_map(seed)
 
 
 def same_map(a: object, b: object) -> bool:

@@ -147,7 +147,7 @@ class TrueMapPainter:
         if n - done < 1:
             return
         path = robot.trail[max(done - 1, 0) : n]
-        width = max(1, tile // 5)
+        width = trail_width(tile)
         colour = palette.robot_colour(robot.index)
         points = [cell_centre(cell, tile) for cell in path]
         if len(points) >= 2:
@@ -172,6 +172,10 @@ class _FlatTrueTiles(TileCache):
         return surface
 
 
+def trail_width(tile: int) -> int:
+    return 1 if tile < 4 else max(2, tile // 5)
+
+
 def cell_centre(cell: tuple[int, int], tile: int) -> tuple[int, int]:
     """Pixel centre of array cell (row, col) in a picture of ``tile``-pixel tiles."""
     return cell[1] * tile + tile // 2, cell[0] * tile + tile // 2
@@ -185,18 +189,20 @@ def draw_robot(
     heading: Heading,
     offset=(0, 0),
 ) -> None:
-    """A disc in the robot's colour with a dark nose toward its heading; its centre keeps the colour."""
+    """A disc in the robot's colour with a dark nose toward its heading.
+
+    The disc's centre keeps the colour (tests read it there); on small tiles the
+    disc is larger than its tile, so a robot stays visible on a 121 x 121 map.
+    """
     cx, cy = cell_centre(cell, tile)
     cx, cy = cx + offset[0], cy + offset[1]
-    if tile < 5:
-        surface.fill(colour, pygame.Rect(cx - tile // 2, cy - tile // 2, tile, tile))
-        return
-    radius = max(2, int(tile * 0.4))
+    radius = max(3, int(tile * 0.4))
     pygame.draw.circle(surface, palette.OUTLINE, (cx, cy), radius + 1)
     pygame.draw.circle(surface, colour, (cx, cy), radius)
-    dr, dc = DIRECTIONS[heading]
-    nose = (cx + int(dc * radius * 0.6), cy + int(dr * radius * 0.6))
-    pygame.draw.circle(surface, palette.OUTLINE, nose, max(1, radius // 3))
+    if radius >= 5:
+        dr, dc = DIRECTIONS[heading]
+        nose = (cx + round(dc * radius * 0.6), cy + round(dr * radius * 0.6))
+        pygame.draw.circle(surface, palette.OUTLINE, nose, max(1, radius // 3))
 
 
 def draw_start(
