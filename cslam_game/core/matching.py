@@ -16,7 +16,7 @@ the per-code indicator images.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
@@ -79,6 +79,42 @@ class Windows:
     cells: np.ndarray  #: (n, ws * ws) the windows' codes
     ws: int
     need: int
+    _onehot: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def onehot(self, channels: int) -> np.ndarray:
+        """The windows as float32 one-hot rows (cached): see ``onehot``."""
+        got = self._onehot.get(channels)
+        if got is None:
+            got = self._onehot[channels] = onehot(self.cells, channels)
+        return got
+
+    def channels(self) -> int:
+        """One-hot channels this list needs: wall and landmark values 0 .. max."""
+        got = self._onehot.get("channels")
+        if got is None:
+            got = self._onehot["channels"] = int(self.cells.max(initial=0)) + 2
+        return got
+
+
+def onehot(cells: np.ndarray, channels: int) -> np.ndarray:
+    """(n, ws²) codes -> (n, ws² x channels) float32: a 1 for each informative cell's code.
+
+    Channel 0 is wall, channel v + 1 landmark value v. The dot product of two rows
+    is exactly the number of cells where two windows agree (both informative and
+    equal), so scoring many window pairs is one matrix product (BLAS), exact in
+    float32 for any window of up to 2^24 cells.
+    """
+    n, size = cells.shape
+    out = np.zeros((n, size, channels), dtype=np.float32)
+    rows, pos = np.nonzero(cells >= WALL)
+    out[rows, pos, cells[rows, pos].astype(np.intp) + 1] = 1.0
+    return out.reshape(n, size * channels)
+
+
+def agreement(x: Windows, y: Windows) -> np.ndarray:
+    """(len(x), len(y)) agreeing cells of every window pair, as exact float32 integers."""
+    channels = max(x.channels(), y.channels())
+    return x.onehot(channels) @ y.onehot(channels).T
 
 
 def max_informative_window(grid: np.ndarray, ws: int) -> int:
@@ -132,10 +168,7 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
     """Compare candidate windows pairwise; the first best in (A, B) row-major order wins."""
     if len(wa.cells) == 0 or len(wb.cells) == 0:
         return None
-    informative = wa.cells >= WALL
-    scores = ((wa.cells[:, None, :] == wb.cells[None, :, :]) & informative[:, None, :]).sum(
-        axis=2, dtype=np.int32
-    )
+    scores = agreement(wa, wb)
     flat = int(scores.argmax())
     ia, ib = divmod(flat, scores.shape[1])
     agree = int(scores[ia, ib])

@@ -24,9 +24,9 @@ BLOCK = 1 << 22
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
 INCREMENTAL_MIN = 20_000
 #: more window pairs above AP than this (low AP on large maps): stop keeping the list
-MAX_KEPT = 20_000
+MAX_KEPT = 200_000
 #: a first full listing costlier than this many comparisons falls back to the full matcher
-MAX_FULL = 1 << 26
+MAX_FULL = 1 << 28
 
 
 @dataclass(frozen=True)
@@ -71,14 +71,14 @@ class PairMatcher:
         if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
             if len(wa.rows) * len(wb.rows) * self.ws**2 > MAX_FULL:
                 return None
-            return _frames(pairs_reaching(wa.cells, wb.cells, self.need), wa, wb, a, b)
+            return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
         dirty_a = dirty_mask(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
         dirty_b = dirty_mask(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
         kept = seen.above[_clean(seen.above, a, b, wa, wb, dirty_a, dirty_b)]
         ia, ib = np.flatnonzero(dirty_a), np.flatnonzero(~dirty_a)
         jb = np.flatnonzero(dirty_b)
-        dirty_vs_all = _reindex(pairs_reaching(wa.cells[ia], wb.cells, self.need), ia, None)
-        clean_vs_dirty = _reindex(pairs_reaching(wa.cells[ib], wb.cells[jb], self.need), ib, jb)
+        dirty_vs_all = _reindex(_reaching(wa, ia, wb, None, self.need), ia, None)
+        clean_vs_dirty = _reindex(_reaching(wa, ib, wb, jb, self.need), ib, jb)
         fresh = np.concatenate([dirty_vs_all, clean_vs_dirty])
         return np.concatenate([kept, _frames(fresh, wa, wb, a, b)])
 
@@ -99,6 +99,12 @@ def dirty_mask(
     """Per window of ``windows``: does it cover a cell changed since ``cursor``, or new extent?"""
     if len(windows.rows) == 0:
         return np.zeros(0, bool)
+    key = (id(windows), cursor, old_bounds)  # every pair compared last step asks the same
+    cached = _DIRTY.get(key)
+    if cached is not None and cached[0] is windows:
+        return cached[1]
+    if len(_DIRTY) > 4096:
+        _DIRTY.clear()
     o_r, o_c = local.origin
     top, left, bottom, right = old_bounds
     changed = np.ones(local.grid.shape, dtype=bool)
@@ -107,7 +113,13 @@ def dirty_mask(
         cells = np.array(local.log[cursor:], dtype=np.intp)
         changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
     touched = _box_sums(changed[None], ws)[0] > 0
-    return touched[windows.rows, windows.cols]
+    dirty = touched[windows.rows, windows.cols]
+    _DIRTY[key] = (windows, dirty)  # the windows are kept alive, so their id is not reused
+    return dirty
+
+
+#: dirty masks per (windows, log cursor, old bounds): shared by the pairs of one map
+_DIRTY: dict[tuple, tuple[Windows, np.ndarray]] = {}
 
 
 def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
@@ -121,6 +133,22 @@ def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
             scores = agree.sum(axis=2, dtype=np.int32)
             i, j = np.nonzero(scores >= max(need, 1))
             found.append(np.stack([i + start, j, scores[i, j]], axis=1))
+    return np.concatenate(found)
+
+
+def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
+    """``pairs_reaching`` on subsets of two window lists (None: all), scored by one-hot products."""
+    channels = max(wa.channels(), wb.channels())
+    x, y = wa.onehot(channels), wb.onehot(channels)
+    x = x if ia is None else x[ia]
+    y = y if jb is None else y[jb]
+    found = [np.zeros((0, 3), np.intp)]
+    if len(x) and len(y):
+        step = max(1, BLOCK // (4 * len(y)))
+        for start in range(0, len(x), step):
+            scores = x[start : start + step] @ y.T
+            i, j = np.nonzero(scores >= max(need, 1))
+            found.append(np.stack([i + start, j, scores[i, j].astype(np.intp)], axis=1))
     return np.concatenate(found)
 
 

@@ -187,7 +187,10 @@ class Simulation:
         self.turns = (0, 1, 2, 3) if self.config.headings == "random" else (0,)
         self.radio = Radio(self)
         self._turn_cache = TurnCache(self.config.landmarks)
-        self._refused: dict[tuple[int, int], tuple] = {}
+        #: alignments (map uids, turn, offset) whose merge conflicted, with the inconsistency
+        #: count then: maps only gain knowledge (unknown -> known, yellow -> landmark) unless
+        #: sensing overwrites a cell, so a conflict stays until the count changes
+        self._refused: dict[tuple, int] = {}
 
     # -- matching and merging ----------------------------------------------------
 
@@ -236,15 +239,15 @@ class Simulation:
     def _try_merge(self, ga: Group, gb: Group, match: Match) -> bool:
         turn, b_map = match.turn, match.b_turned
         match = match.match
-        stamp = (ga.map.uid, ga.map.version, gb.map.uid, gb.map.version)
-        if self._refused.get((ga.key, gb.key)) == stamp:  # same maps, same match: same refusal
+        offset = frame_offset(ga.map, b_map, match.shift)
+        refusal = (ga.map.uid, gb.map.uid, turn, offset)
+        if self._refused.get(refusal) == self.inconsistencies:  # see _setup_issue6
             self.refused_merges += 1
             return False
-        offset = frame_offset(ga.map, b_map, match.shift)
         joined = merge(ga.map, b_map, offset)
         if joined is None:
             self.refused_merges += 1
-            self._refused[(ga.key, gb.key)] = stamp
+            self._refused[refusal] = self.inconsistencies
             return False
         true_offset, true_turn = self.true_alignment(ga, gb)
         window_a = _frame_of(ga.map, match.a_window)
