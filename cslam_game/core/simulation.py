@@ -25,6 +25,7 @@ from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
+from .overlap import overlap_conflicts
 from .pair_matching import PairMatcher
 from .planning import plan_thesis_target
 from .result import MergeRecord, RunResult
@@ -244,7 +245,7 @@ class Simulation:
         if self._refused.get(refusal) == self.inconsistencies:  # see _setup_issue6
             self.refused_merges += 1
             return False
-        joined = merge(ga.map, b_map, offset)
+        joined = None if overlap_conflicts(ga.map, b_map, offset) else merge(ga.map, b_map, offset)
         if joined is None:
             self.refused_merges += 1
             self._refused[refusal] = self.inconsistencies

@@ -1,0 +1,28 @@
+"""A quick refusal test for merging (issue 6, swarm scale).
+
+``merging.merge`` lays both maps on a canvas the size of their union before it
+checks the overlap. In a large swarm most proposed merges are refused, so we
+first check only the overlap, on two array slices, with the same rule
+(``merging.conflicts``); a merge this passes is then built by ``merge`` as before.
+"""
+
+from __future__ import annotations
+
+from .local_map import LocalMap
+from .merging import conflicts
+
+
+def overlap_conflicts(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> bool:
+    """Does B, laid on A at ``offset`` (B's frame x is A's x + offset), contradict A?"""
+    at, al, ab, ar = a.frame_bounds()
+    bt, bl, bb, br = b.frame_bounds()
+    top, left = max(at, bt + offset[0]), max(al, bl + offset[1])
+    bottom, right = min(ab, bb + offset[0]), min(ar, br + offset[1])
+    if top >= bottom or left >= right:
+        return False
+    sub_a = a.grid[top - at : bottom - at, left - al : right - al]
+    sub_b = b.grid[
+        top - offset[0] - bt : bottom - offset[0] - bt,
+        left - offset[1] - bl : right - offset[1] - bl,
+    ]
+    return bool(conflicts(sub_a, sub_b).any())
