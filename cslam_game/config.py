@@ -38,11 +38,15 @@ class SimConfig:
     landmarks: str = "thesis"
     #: safety cap on steps; None: 50 x free cells + 100 (far above any real run)
     max_steps: int | None = None
+    #: accept only unambiguous, well-supported merges, and undo merges later contradicted
+    merge_guard: bool = False
 
     def __post_init__(self) -> None:
         _check_int("robots", self.robots, low=1)
         _check_int("ws", self.ws, low=2)
         _check_int("seed", self.seed, low=0)
+        if not isinstance(self.merge_guard, bool):
+            raise ConfigError(f"merge_guard must be True or False, got {self.merge_guard!r}")
         if self.max_steps is not None:
             _check_int("max_steps", self.max_steps, low=0)
         if not isinstance(self.ap, numbers.Real) or isinstance(self.ap, bool):

@@ -11,7 +11,7 @@ import pytest
 from cslam_game import SimConfig, simulate
 from cslam_game.cli import main
 from cslam_game.core.mapfile import load_map
-from cslam_game.experiments.grid import PARAMS, build_grid
+from cslam_game.experiments.grid import build_grid, fmt_value
 from cslam_game.experiments.runner import Experiment, grid_for, run_experiment
 from cslam_game.experiments.store import COLUMNS, TIMING_COLUMNS, key_of, read_rows
 from cslam_game.experiments.summary import describe, t_critical
@@ -49,7 +49,7 @@ def expected_keys(map_, robots, aps, runs, ws=5):
             {
                 "map": map_, "robots": str(r), "ws": str(ws), "ap": str(ap), "seed": str(s),
                 "starts": "", "strategy": "thesis", "landmarks": "thesis", "max_steps": "",
-                **{name: "" for name in PARAMS if name not in (
+                **{f.name: fmt_value(f.default) for f in fields(SimConfig) if f.name not in (
                     "map", "robots", "ws", "ap", "seed", "starts", "strategy", "landmarks",
                     "max_steps")},
             }

@@ -68,6 +68,14 @@ def add_parser(sub) -> None:
         metavar="N",
         help="safety cap on steps (default 50 x free cells + 100)",
     )
+    g.add_argument(
+        "--merge-guard",
+        nargs="+",
+        type=_on_off,
+        metavar="on|off",
+        help="merge guard off and/or on (default off): only unambiguous, well-supported "
+        "merges, undone when later contradicted",
+    )
     others = [p for p in CELL_PARAMS if p not in OPTION]
     g.add_argument(
         "--set",
@@ -121,6 +129,10 @@ def add_parser(sub) -> None:
     o.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     o.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
     p.set_defaults(func=main)
+
+
+def _on_off(text: str) -> bool:
+    return bool(parse_value("merge_guard", text))
 
 
 def _values(args: argparse.Namespace) -> dict[str, list]:

@@ -54,7 +54,9 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         "--strategy",
         default=DEFAULTS.strategy,
         choices=planning.STRATEGIES,
-        help=f"exploration strategy (default {DEFAULTS.strategy})",
+        help="exploration strategy: thesis (each robot to its nearest yellow field, prefer "
+        "left), coordinated (merged robots split the yellow fields), oracle (relative "
+        f"poses known from the start: a best-case reference) (default {DEFAULTS.strategy})",
     )
     g.add_argument(
         "--landmarks",
@@ -68,6 +70,16 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         help="safety cap on steps (default 50 x free cells + 100)",
+    )
+    add_guard_option(g)
+
+
+def add_guard_option(g) -> None:
+    g.add_argument(
+        "--merge-guard",
+        action="store_true",
+        help="accept only unambiguous, well-supported merges and undo merges that the "
+        "robots' own observations later contradict (default off: the thesis)",
     )
 
 
@@ -84,4 +96,5 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
         strategy=args.strategy,
         landmarks=args.landmarks,
         max_steps=args.max_steps,
+        merge_guard=args.merge_guard,
     )

@@ -263,17 +263,25 @@ def _overlap_totals(a: np.ndarray, b: np.ndarray, ws: int) -> np.ndarray:
     """Agreeing cells over the whole overlap, per translation, laid out like the views."""
     ha, wa = a.shape
     hb, wb = b.shape
-    shape = (_fft_size(ha + hb - 1), _fft_size(wa + wb - 1))
     codes = np.intersect1d(np.unique(a[a >= WALL]), np.unique(b[b >= WALL]))
-    spectrum = np.zeros((shape[0], shape[1] // 2 + 1), dtype=np.complex128)
-    for code in codes:
-        fa = np.fft.rfft2(a == code, shape)
-        fb = np.fft.rfft2(b == code, shape)
-        spectrum += fa * np.conj(fb)
-    corr = np.rint(np.fft.irfft2(spectrum, shape)).astype(np.int32)
+    corr = shift_correlation([(a == code, b == code) for code in codes], a.shape, b.shape)
     dr = ha - ws - np.arange(ha + hb - 2 * ws + 1)
     dc = wa - ws - np.arange(wa + wb - 2 * ws + 1)
-    return corr[np.ix_(dr % shape[0], dc % shape[1])]
+    return corr[np.ix_(dr % corr.shape[0], dc % corr.shape[1])]
+
+
+def shift_correlation(pairs, a_shape, b_shape) -> np.ndarray:
+    """Sum over (A image, B image) pairs of how many cells are set in both, per shift.
+
+    Entry [dr % H, dc % W] counts cells x with A[x] and B[x - (dr, dc)] set: B shifted
+    by (dr, dc) array cells onto A. Shifts range over every non-empty overlap. One FFT
+    correlation (exact after rounding) serves all shifts at once.
+    """
+    shape = (_fft_size(a_shape[0] + b_shape[0] - 1), _fft_size(a_shape[1] + b_shape[1] - 1))
+    spectrum = np.zeros((shape[0], shape[1] // 2 + 1), dtype=np.complex128)
+    for image_a, image_b in pairs:
+        spectrum += np.fft.rfft2(image_a, shape) * np.conj(np.fft.rfft2(image_b, shape))
+    return np.rint(np.fft.irfft2(spectrum, shape)).astype(np.int32)
 
 
 def _fft_size(n: int) -> int:

@@ -63,6 +63,14 @@ class PairMatcher:
             )
         return self._best(above, a, b)
 
+    def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
+        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing)."""
+        seen = self._checked
+        if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
+            if (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log)):
+                return seen.above
+        return _frames(pairs_reaching(wa.cells, wb.cells, self.need), wa, wb, a, b)
+
     def _update(self, a, b, wa, wb) -> np.ndarray | None:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
         if len(wa.rows) * len(wb.rows) < INCREMENTAL_MIN:

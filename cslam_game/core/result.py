@@ -50,6 +50,12 @@ class RunResult:
     starts: tuple[tuple[int, int], ...]
     #: merges the matcher proposed at >= AP that the conflict check refused (not in the JSON)
     refused_merges: int = field(default=0, compare=False)
+    #: whether the merge guard ran; then the JSON also carries the next two fields
+    merge_guard: bool = False
+    #: times (pair and step) the merge guard refused the match the thesis would have merged at
+    guarded_out: int = 0
+    #: merges undone after the robots' own observations contradicted them
+    undone_merges: int = 0
 
     JSON_KEYS = (
         "steps", "explored", "all_merged", "robots", "ws", "ap", "seed", "map", "free_cells",
@@ -62,6 +68,9 @@ class RunResult:
         out = {key: getattr(self, key) for key in self.JSON_KEYS}
         out["merges"] = [m.to_dict() for m in self.merges]
         out["starts"] = [list(s) for s in self.starts]
+        if self.merge_guard:
+            out["guarded_out"] = self.guarded_out
+            out["undone_merges"] = self.undone_merges
         return out
 
     def behaviour(self) -> dict:

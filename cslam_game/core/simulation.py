@@ -20,6 +20,8 @@ import numpy as np
 from ..config import SimConfig
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
+from .groups import Group, compose, member_offsets, members_of
+from .guard import choose
 from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
@@ -43,18 +45,9 @@ class Robot:
     trail: list[tuple[int, int]] = field(default_factory=list)
     #: the yellow field it heads for, in its group's frame (None: nothing to explore)
     target: tuple[int, int] | None = None
-
-
-@dataclass
-class Group:
-    """Robots sharing one map; the frame is that of the lowest-numbered member (``key``)."""
-
-    members: list[int]
-    map: LocalMap
-
-    @property
-    def key(self) -> int:
-        return self.members[0]
+    #: with the merge guard: the robot's own observations, in its own frame, and its pose there
+    own: LocalMap | None = None
+    own_pos: tuple[int, int] = (0, 0)
 
 
 class Simulation:
@@ -76,6 +69,13 @@ class Simulation:
                 robot.frame_pos = (robot.start[0] - starts[0][0], robot.start[1] - starts[0][1])
         else:
             self.groups = [Group([r.index], LocalMap.initial()) for r in self.robots]
+        self.guard = config.merge_guard and config.strategy != "oracle"
+        if self.guard:
+            for robot, group in zip(self.robots, self.groups):
+                robot.own, group.tree = LocalMap.initial(), robot.index
+        self.guarded_out = 0
+        #: (merge index, step) of every merge undone after its inconsistency showed
+        self.undone: list[tuple[int, int]] = []
         self.step_count = 0
         self.finished = False
         self.explored = False
@@ -147,12 +147,35 @@ class Simulation:
             return
         robot.pos = target
         robot.frame_pos = (robot.frame_pos[0] + dr, robot.frame_pos[1] + dc)
+        robot.own_pos = (robot.own_pos[0] + dr, robot.own_pos[1] + dc)
         robot.heading = move
         robot.trail.append(target)
 
     def _sense(self, robot: Robot) -> None:
-        local = self.group_of(robot.index).map
-        self.inconsistencies += sense(self.world, robot.pos, local, robot.frame_pos, self.values)
+        group = self.group_of(robot.index)
+        if robot.own is not None:
+            sense(self.world, robot.pos, robot.own, robot.own_pos, self.values)
+        found = sense(self.world, robot.pos, group.map, robot.frame_pos, self.values)
+        self.inconsistencies += found
+        if found and group.tree is not None:
+            self._repair(group)
+
+    def _repair(self, group: Group) -> None:
+        """Undo the merges that the robots' own observations now contradict."""
+        own = [robot.own for robot in self.robots]
+        rebuilt, tree, split, undone = compose(group.tree, own)
+        self.undone += [(index, self.step_count) for index in undone]
+        self.groups.remove(group)
+        parts = [Group(members_of(tree), rebuilt, tree)]
+        for piece in split:
+            local, piece_tree, _, _ = compose(piece, own)
+            parts.append(Group(members_of(piece_tree), local, piece_tree))
+        for part in parts:
+            for index, (dr, dc) in member_offsets(part.tree).items():
+                robot = self.robots[index]
+                robot.frame_pos = (robot.own_pos[0] + dr, robot.own_pos[1] + dc)
+                robot.target = None
+        self.groups = sorted(self.groups + parts, key=lambda g: g.key)
 
     def _communicate(self) -> None:
         """Ideal communication (thesis assumption 5): every robot reaches every other."""
@@ -168,6 +191,24 @@ class Simulation:
                 if match is not None and self._try_merge(ga, gb, match):
                     merged = True
                     break
+
+    def _proposal(self, ga: Group, gb: Group, match: Match):
+        """(frame offset, agreeing cells, window A, window B) to merge at, or None."""
+        if not self.guard:
+            offset = frame_offset(ga.map, gb.map, match.shift)
+            return (
+                offset,
+                match.agree,
+                _frame_of(ga.map, match.a_window),
+                _frame_of(gb.map, match.b_window),
+            )
+        windows = (self._windows(ga.map), self._windows(gb.map))
+        pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
+        verdict = choose(ga.map, gb.map, self.config.ws, pairs)
+        self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
+        if verdict.offset is None:
+            return None
+        return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
 
     def unmerged_pairs(self) -> list[tuple[Group, Group]]:
         gs = self.groups
@@ -198,7 +239,18 @@ class Simulation:
         return cached[1]
 
     def _try_merge(self, ga: Group, gb: Group, match: Match) -> bool:
-        offset = frame_offset(ga.map, gb.map, match.shift)
+        proposal = self._proposal(ga, gb, match)
+        return proposal is not None and self.merge_groups(ga, gb, *proposal)
+
+    def merge_groups(
+        self, ga: Group, gb: Group, offset, agree: int, window_a=(0, 0), window_b=(0, 0)
+    ) -> bool:
+        """Merge B into A at a frame offset unless the overlap conflicts; record it.
+
+        Public so tests can force a (wrong) merge; the step loop calls it with the
+        matcher's (or the guard's) choice.
+        """
+        offset = (int(offset[0]), int(offset[1]))
         joined = merge(ga.map, gb.map, offset)
         if joined is None:
             self.refused_merges += 1
@@ -206,13 +258,11 @@ class Simulation:
         true_offset = tuple(
             np.subtract(self.robots[gb.key].start, self.robots[ga.key].start).tolist()
         )
-        window_a = _frame_of(ga.map, match.a_window)
-        window_b = _frame_of(gb.map, match.b_window)
         self.merges.append(
             MergeRecord(
                 step=self.step_count,
                 robots=(ga.key + 1, gb.key + 1),
-                percent=match.percent,
+                percent=100.0 * agree / self.config.ws**2,
                 offset=offset,
                 correct=offset == true_offset,
                 members=(
@@ -230,6 +280,8 @@ class Simulation:
                 robot.target = (robot.target[0] + offset[0], robot.target[1] + offset[1])
         ga.members = sorted(ga.members + gb.members)
         ga.map = joined
+        if ga.tree is not None:
+            ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1)
         self.groups.remove(gb)
         return True
 
@@ -269,6 +321,9 @@ class Simulation:
             match_s=self.match_s,
             starts=tuple(r.start for r in self.robots),
             refused_merges=self.refused_merges,
+            merge_guard=self.guard,
+            guarded_out=self.guarded_out,
+            undone_merges=len(self.undone),
         )
 
     def map_accuracy(self, group: Group) -> float:

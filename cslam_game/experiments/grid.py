@@ -28,7 +28,7 @@ CELL_PARAMS: tuple[str, ...] = tuple(p for p in PARAMS if p not in FIXED)
 #: the option that sets each field (for messages); others are set with --set FIELD=...
 OPTION = {"map": "--maps", "robots": "--robots", "ws": "--ws", "ap": "--ap",
           "strategy": "--strategy", "landmarks": "--landmarks",
-          "max_steps": "--max-steps"}  # fmt: skip
+          "max_steps": "--max-steps", "merge_guard": "--merge-guard"}  # fmt: skip
 
 DEFAULT = SimConfig()
 

@@ -1,0 +1,91 @@
+"""The merge guard (beyond the thesis; issue 5, ``SimConfig.merge_guard``).
+
+The thesis merges at the best window pair whenever it reaches AP and the overlap
+does not conflict. In corridors that repeat (a corridor turning a corner looks
+like itself two cells on) that best pair can be a wrong place, with a small
+overlap that happens not to conflict. The guard accepts a translation only when
+
+1. its best window pair reaches AP,
+2. the whole overlap agrees (no conflict),
+3. the overlap carries evidence: at least ``MIN_OVERLAP`` x WS² agreeing cells, and
+4. it is unambiguous: no other conflict-free translation agrees on as much as
+   ``AMBIGUITY`` times its agreement.
+
+Candidates are tried best first (SPEC's order), so when the best is refused the
+next ones above AP get their chance in the same step. Agreement and conflicts of
+every translation come from one set of FFT correlations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .local_map import WALL, YELLOW, LocalMap
+from .matching import shift_correlation
+
+#: agreeing cells the whole overlap must hold, in multiples of WS² (bites at AP below 50)
+MIN_OVERLAP = 0.5
+#: refuse when another conflict-free translation agrees on this share of the candidate's cells
+AMBIGUITY = 0.6
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The accepted translation (None: all refused), its best window pair, and refusals."""
+
+    offset: tuple[int, int] | None
+    agree: int = 0
+    window_a: tuple[int, int] = (0, 0)
+    window_b: tuple[int, int] = (0, 0)
+    refused: int = 0
+
+
+def choose(a: LocalMap, b: LocalMap, ws: int, pairs: np.ndarray) -> Verdict:
+    """Pick the first candidate translation that passes the guard.
+
+    ``pairs``: every window pair reaching AP, rows of (A window frame row, col,
+    B window frame row, col, agreeing cells).
+    """
+    if len(pairs) == 0:
+        return Verdict(None)
+    agree, conflicts = overlap_evidence(a.grid, b.grid)
+    clean = np.where(conflicts == 0, agree, -1).ravel()
+    top2 = np.argsort(clean)[-2:]  # the two best conflict-free translations
+    refused = 0
+    for row in candidates(pairs):
+        offset = (int(row[0] - row[2]), int(row[1] - row[3]))
+        shift = (offset[0] + a.origin[0] - b.origin[0], offset[1] + a.origin[1] - b.origin[1])
+        at = (shift[0] % agree.shape[0]) * agree.shape[1] + shift[1] % agree.shape[1]
+        rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
+        if clean[at] >= max(MIN_OVERLAP * ws * ws, 1) and rival < AMBIGUITY * clean[at]:
+            window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
+            return Verdict(offset, int(row[4]), window_a, window_b, refused)
+        refused += 1
+    return Verdict(None, refused=refused)
+
+
+def candidates(pairs: np.ndarray) -> np.ndarray:
+    """One row per translation: its best window pair, best translations first (SPEC's order)."""
+    order = np.lexsort((pairs[:, 3], pairs[:, 2], pairs[:, 1], pairs[:, 0], -pairs[:, 4]))
+    ranked = pairs[order]
+    offsets = ranked[:, 0:2] - ranked[:, 2:4]
+    _, first = np.unique(offsets, axis=0, return_index=True)
+    return ranked[np.sort(first)]
+
+
+def overlap_evidence(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Agreeing and conflicting cells of the whole overlap, for every array shift of B onto A.
+
+    Laid out as ``matching.shift_correlation``: index [dr % H, dc % W].
+    """
+    codes = np.intersect1d(np.unique(a[a >= WALL]), np.unique(b[b >= WALL]))
+    agree = shift_correlation([(a == c, b == c) for c in codes], a.shape, b.shape)
+    free_a, free_b = (a == YELLOW) | (a >= 0), (b == YELLOW) | (b >= 0)
+    landmarks = [c for c in codes if c >= 0]
+    clash = shift_correlation(
+        [(a == WALL, free_b), (free_a, b == WALL), (a >= 0, b >= 0)], a.shape, b.shape
+    )
+    same_landmark = shift_correlation([(a == c, b == c) for c in landmarks], a.shape, b.shape)
+    return agree, clash - same_landmark
