@@ -7,7 +7,7 @@ import pytest
 from golden import scenes
 
 from cslam_game.ui import controls
-from cslam_game.ui.app import App, SPEEDS, START_SPEED
+from cslam_game.ui.app import SPEEDS, START_SPEED, App
 
 
 def key(k: int) -> pygame.event.Event:

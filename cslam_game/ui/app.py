@@ -32,6 +32,8 @@ FLASH_S = 2.5  #: how long a merge's matched windows stay highlighted
 BANNER_S = 6.0
 FRAME_BUDGET_S = 0.012  #: stepping time per frame when stepping in the caller
 LOG_LINES = 200
+#: the status bar's best-match percentages are refreshed at most this often (they are costly)
+STATS_PERIOD_S = 0.25
 
 
 @dataclass
@@ -98,6 +100,7 @@ class App:
         self.last_screenshot: Path | None = None
         self.screenshot_dir = Path(".")
         self._credit = 0.0
+        self._stats_at = -1.0
         self._finished_logged = False
         self.snapshot: Snapshot = self.runner.poll()
         self._log_start()
@@ -117,7 +120,9 @@ class App:
             self._on_merge(event)
         if self.snapshot.finished and not self._finished_logged:
             self._on_finished()
-        self.stats.refresh(self.snapshot, None if not self.autoplay else 0.004)
+        if not self.autoplay or self.now - self._stats_at >= STATS_PERIOD_S:
+            self._stats_at = self.now
+            self.stats.refresh(self.snapshot, None if not self.autoplay else 0.004)
         self.flashes = [f for f in self.flashes if f.until > self.now]
         if self.banner and self.banner.until <= self.now:
             self.banner = None

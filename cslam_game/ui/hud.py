@@ -45,15 +45,20 @@ class Text:
         return target.blit(self.render(text, size, colour), pos)
 
     def width(self, text: str, size: int = NORMAL) -> int:
-        return self.render(text, size).get_width()
+        return self.font(size).size(text)[0]
 
     def clipped(self, text: str, size: int, max_width: int) -> str:
-        """``text`` shortened with an ellipsis to fit ``max_width`` pixels."""
+        """``text`` shortened with an ellipsis to fit ``max_width`` pixels (measured, not drawn)."""
         if self.width(text, size) <= max_width:
             return text
-        while text and self.width(text + "…", size) > max_width:
-            text = text[:-1]
-        return text + "…"
+        low, high = 0, len(text)  # the longest prefix that fits, by bisection
+        while low < high:
+            mid = (low + high + 1) // 2
+            if self.width(text[:mid] + "…", size) <= max_width:
+                low = mid
+            else:
+                high = mid - 1
+        return text[:low] + "…"
 
 
 @dataclass

@@ -25,19 +25,10 @@ MIN_SPRITE_TILE = 10
 _LOWEST = UNKNOWN  # codes run from UNKNOWN (-3) up; index = code - _LOWEST
 
 
-def use_portable_smoothscale() -> None:
-    """Same smoothscale result on every CPU (the SIMD backends round differently)."""
-    try:
-        pygame.transform.set_smoothscale_backend("GENERIC")
-    except (AttributeError, ValueError, pygame.error):  # pragma: no cover - old pygame
-        pass
-
-
 class TileCache:
     """Tile images by (code, size), and per size one array of all of them for fast painting."""
 
     def __init__(self, sprites: dict[int, pygame.Surface] | None = None):
-        use_portable_smoothscale()
         self.sprites = sprites if sprites is not None else load_sprites()
         self._tiles: dict[tuple[int, int], pygame.Surface] = {}
         self._atlas: dict[int, np.ndarray] = {}
@@ -59,7 +50,8 @@ class TileCache:
         sprite = self.sprites[code]
         if size == SPRITE_SIZE:
             return sprite.copy()
-        return pygame.transform.smoothscale(sprite, (size, size))
+        # nearest-neighbour: pixel-art digits stay crisp and every colour stays a palette colour
+        return pygame.transform.scale(sprite, (size, size))
 
     def atlas(self, size: int) -> np.ndarray:
         """(codes, size, size, 3) uint8: row-major pixels of every code's tile."""

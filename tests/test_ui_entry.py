@@ -1,0 +1,108 @@
+"""Entry points: ``cslam-game`` (ui.app:main) and ``python -m cslam_game``, headless output, bad input."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pygame
+import pytest
+
+from cslam_game.ui.app import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_module(*args: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), SDL_VIDEODRIVER="dummy")
+    return subprocess.run(
+        [sys.executable, "-m", "cslam_game", *args],
+        capture_output=True, text=True, env=env, timeout=120, cwd=ROOT,
+    )  # fmt: skip
+
+
+def test_headless_screenshot(tmp_path, capsys):
+    out = tmp_path / "out.png"
+    code = main(["--headless", "--steps", "4", "--screenshot", str(out), "--map", "map2", "--robots", "3"])
+    assert code == 0 and out.is_file()
+    assert pygame.image.load(str(out)).get_size() == (1280, 800)
+    assert "step 4" in capsys.readouterr().out
+
+
+def test_headless_record_one_frame_per_step(tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "run.gif"
+    code = main(["--headless", "--steps", "5", "--record", str(out), "--size", "640x400", "--robots", "2"])
+    assert code == 0
+    with Image.open(out) as gif:
+        assert gif.n_frames == 6  # step 0 and one a step
+        assert gif.size == (640, 400)
+
+
+def test_headless_runs_to_the_end_without_steps(tmp_path, capsys):
+    out = tmp_path / "end.png"
+    assert main(["--headless", "--screenshot", str(out), "--map", "map1", "--size", "800x500"]) == 0
+    assert "finished" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--map", "no-such-map"], "no such map"),
+        (["--ws", "1"], "ws must be at least 2"),
+        (["--ap", "150"], "ap must be from 0 to 100"),
+        (["--robots", "500"], "do not fit"),
+        (["--steps", "-1"], "--steps"),
+        (["--starts", "1,1;2"], "--starts"),
+    ],
+)
+def test_bad_options_exit_2_with_a_message(tmp_path, capsys, args, message):
+    code = main(["--headless", "--steps", "1", "--screenshot", str(tmp_path / "x.png"), *args])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_bad_map_file_exits_2_naming_line_and_column(tmp_path):
+    bad = tmp_path / "bad.txt"
+    bad.write_text("#####\n#..?#\n#####\n")
+    result = run_module("--headless", "--steps", "1", "--map", str(bad))
+    assert result.returncode == 2
+    assert "bad.txt:2:4" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_unknown_option_and_bad_size_exit_2(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--headless", "--frobnicate"])
+    assert stop.value.code == 2
+    with pytest.raises(SystemExit) as stop:
+        main(["--headless", "--size", "big"])
+    assert stop.value.code == 2
+    assert "WIDTHxHEIGHT" in capsys.readouterr().err
+
+
+def test_unwritable_output_exits_2(tmp_path, capsys):
+    code = main(["--headless", "--steps", "1", "--screenshot", str(tmp_path / "missing" / "x.png")])
+    assert code == 2 and "cannot write" in capsys.readouterr().err
+
+
+def test_python_dash_m_cslam_game(tmp_path):
+    out = tmp_path / "m.png"
+    result = run_module("--headless", "--steps", "2", "--screenshot", str(out), "--size", "640x400")
+    assert result.returncode == 0, result.stderr
+    assert out.is_file() and "pygame-ce" not in result.stdout
+
+
+def test_help_lists_the_keys_and_the_run_options():
+    result = run_module("--help")
+    assert result.returncode == 0
+    for word in ("--robots", "--ws", "--ap", "--strategy", "--landmarks", "--headless", "Space"):
+        assert word in result.stdout
+
+
+def test_console_script_is_declared():
+    text = (ROOT / "pyproject.toml").read_text()
+    assert 'cslam-game = "cslam_game.ui.app:main"' in text

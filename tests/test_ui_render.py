@@ -1,0 +1,166 @@
+"""What is drawn: panels exactly as the goldens, the window within a tolerance, and what the pixels mean."""
+
+from __future__ import annotations
+
+import numpy as np
+import pygame
+import pytest
+from golden import scenes
+
+from cslam_game.config import SimConfig
+from cslam_game.core.local_map import YELLOW
+from cslam_game.ui import palette, render, sprites
+from cslam_game.ui.app import App
+from cslam_game.ui.snapshot import MapView
+
+
+def pixels(surface: pygame.Surface) -> np.ndarray:
+    """(height, width, 3) uint8."""
+    return pygame.surfarray.array3d(surface).swapaxes(0, 1)
+
+
+def load(path) -> np.ndarray:
+    return pixels(pygame.image.load(str(path)))
+
+
+@pytest.mark.parametrize("tile", scenes.PANEL_TILES)
+def test_panel_matches_its_golden_exactly(tile):
+    drawn = pixels(scenes.render_panel(tile))
+    golden = load(scenes.panel_path(tile))
+    assert drawn.shape == golden.shape
+    assert np.array_equal(drawn, golden), "run tools/make_goldens.py and look at the PNGs"
+
+
+def test_window_matches_its_golden_within_a_tolerance():
+    """The sidebar (widgets, built from SimConfig's fields) is left out: it grows with new options."""
+    app, surface = scenes.render_window()
+    try:
+        drawn = pixels(surface).astype(int)
+        golden = load(scenes.window_path()).astype(int)
+        assert drawn.shape == golden.shape
+        main = np.s_[:, 250:]
+        diff = np.abs(drawn[main] - golden[main]).max(axis=2)
+        assert (diff > 40).mean() < 0.01, "more than 1% of the pixels changed"
+        assert diff.mean() < 2.0
+    finally:
+        app.close()
+
+
+def test_golden_scene_shows_a_merge():
+    app, surface = scenes.render_window()
+    try:
+        assert app.flashes and app.flashes[0].event.record.correct
+        assert any(e.ghost for e in app.entries(app.snapshot))
+        rect, tile = app.true_map_geometry()
+        rec = app.flashes[0].event.record
+        start = app.snapshot.robots[rec.robots[0] - 1].start
+        top_left = (rect.y + (rec.window_a[0] + start[0]) * tile, rect.x + (rec.window_a[1] + start[1]) * tile)
+        # the outline runs just outside the window's top edge, in the "correct" colour
+        y, x = top_left[0] - 1, top_left[1] + tile
+        assert tuple(pixels(surface)[y, x]) == palette.MATCH_OK
+    finally:
+        app.close()
+
+
+def panel_yellow_tiles(surface: pygame.Surface, view: MapView, tile: int) -> int:
+    img = pixels(surface)
+    h, w = view.grid.shape
+    centres = img[tile // 2 : h * tile : tile, tile // 2 : w * tile : tile]
+    return int(np.all(centres == palette.YELLOW, axis=2).sum())
+
+
+@pytest.mark.parametrize("steps", [0, 5, 20])
+def test_pixel_meaning_robots_and_yellow_fields(steps):
+    app = scenes.headless_app(SimConfig(map="map1", robots=5, seed=2))
+    try:
+        for _ in range(steps):
+            app.runner.request(1)
+            app.update(0.05)
+        app.flashes.clear()  # no window outlines over tile centres
+        screen = pixels(app.draw())
+        shot = app.snapshot
+        rect, tile = app.true_map_geometry()
+        cells = [r.pos for r in shot.robots]
+        for robot in shot.robots:
+            if cells.count(robot.pos) > 1 and cells[::-1].index(robot.pos) != len(cells) - 1 - robot.index:
+                continue  # another robot on the cell is drawn over it
+            x, y = render.cell_centre(robot.pos, tile)
+            assert tuple(screen[rect.y + y, rect.x + x]) == palette.robot_colour(robot.index)
+        # yellow fields: the painters' pictures, and the same cells on screen
+        entries = app.entries(shot)
+        cells_, ptile = app.panel_geometry(app.layout.panels, entries)
+        drawn = 0
+        for entry, cell in zip(entries, cells_):
+            picture = app.painters[("live", entry.view.uid)].surface
+            assert panel_yellow_tiles(picture, entry.view, ptile) == entry.view.yellow
+            box = picture.get_rect(center=app_map_box(cell).center)
+            on_screen = pygame.Surface(box.size)
+            on_screen.blit(app.screen, (0, 0), box)
+            drawn += panel_yellow_tiles(on_screen, entry.view, ptile)
+        assert drawn == sum(g.map.yellow for g in app.runner.sim.groups)
+    finally:
+        app.close()
+
+
+def app_map_box(cell):
+    from cslam_game.ui.layout import map_box
+
+    return map_box(cell)
+
+
+def test_painter_repaints_only_changed_cells_and_equals_a_full_paint():
+    tiles = render.TileCache()
+    grid = scenes.panel_grid()
+    painter = render.MapPainter(tiles)
+    painter.paint(MapView(grid, (0, 0), 1, 1, (0,)), 12)
+    assert painter.repainted == grid.size
+    changed = grid.copy()
+    changed[1, 1] = 5
+    changed[5, 7] = YELLOW
+    surface = painter.paint(MapView(changed, (0, 0), 1, 2, (0,)), 12)
+    assert painter.repainted == 2
+    fresh = render.paint_grid(changed, 12, tiles)
+    assert np.array_equal(pixels(surface), pixels(fresh))
+    painter.paint(MapView(changed, (0, 0), 1, 2, (0,)), 12)
+    assert painter.repainted == 0
+
+
+def test_small_tiles_are_flat_colours_and_large_ones_show_the_value():
+    tiles = render.TileCache()
+    small = pixels(tiles.tile(YELLOW, 6))
+    assert np.all(small == palette.YELLOW)
+    big = pixels(tiles.tile(7, 24))
+    assert (np.all(big == palette.VALUE_INK, axis=2)).any()  # the digit's ink
+    assert not np.array_equal(pixels(tiles.tile(7, 24)), pixels(tiles.tile(8, 24)))
+
+
+def test_assets_on_disk_are_what_the_script_draws():
+    for code in sprites.codes():
+        on_disk = load(sprites.assets_dir() / sprites.sprite_name(code))
+        assert np.array_equal(on_disk, pixels(sprites.draw_sprite(code))), (
+            "run tools/make_assets.py"
+        )
+
+
+def test_missing_assets_are_drawn_in_memory(tmp_path):
+    loaded = sprites.load_sprites(tmp_path)
+    assert set(loaded) == set(sprites.codes())
+    assert np.array_equal(pixels(loaded[3]), pixels(sprites.draw_sprite(3)))
+
+
+def test_big_map_with_16_robots_draws_and_marks_every_robot():
+    app = App(SimConfig(map="maze121", robots=16, seed=1), (1280, 800), resizable=False)
+    try:
+        app.autoplay = False
+        for _ in range(3):
+            app.runner.request(1)
+            app.update(0.1)
+        screen = pixels(app.draw())
+        rect, tile = app.true_map_geometry()
+        assert tile >= 3
+        for robot in app.snapshot.robots:
+            x, y = render.cell_centre(robot.pos, tile)
+            assert tuple(screen[rect.y + y, rect.x + x]) == palette.robot_colour(robot.index)
+        assert len(app.entries(app.snapshot)) == len(app.snapshot.groups)
+    finally:
+        app.close()
