@@ -22,7 +22,7 @@ from .matching import Match, Windows, _box_sums, best_match
 #: (window x window x cell) comparisons per block
 BLOCK = 1 << 22
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
-INCREMENTAL_MIN = 20_000
+INCREMENTAL_MIN = 2_000
 #: more window pairs above AP than this (low AP on large maps): stop keeping the list
 MAX_KEPT = 20_000
 #: a first full listing costlier than this many comparisons falls back to the full matcher
