@@ -23,6 +23,8 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from .local_map import UNKNOWN, WALL
 
+#: a code no map holds: A's uninformative cells become it, so plain equality is agreement
+NEVER = -128
 #: above this many (translation x cell) comparisons, prune translations by the FFT bound
 DENSE_LIMIT = 60_000
 #: above this many (window pair x cell) comparisons, match by translation instead
@@ -81,13 +83,6 @@ class Windows:
     need: int
 
 
-def max_informative_window(grid: np.ndarray, ws: int) -> int:
-    """Most informative cells in any WS x WS window: an upper bound on any match score."""
-    if min(grid.shape) < ws:
-        return 0
-    return int(_box_sums((grid >= WALL)[None], ws).max())
-
-
 def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
     """The windows of ``grid`` that could take part in a match of ``need`` agreeing cells."""
     h, w = grid.shape
@@ -95,7 +90,7 @@ def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
     if min(h, w) < ws or np.count_nonzero(informative) < need:
         none = np.zeros(0, np.intp)
         return Windows(none, none, np.zeros((0, ws * ws), np.int8), ws, need)
-    counts = _box_sums(informative[None], ws)[0]
+    counts = box_sums(informative, ws)
     rows, cols = np.nonzero(counts >= max(need, 1))
     offsets = (np.arange(ws)[:, None] * w + np.arange(ws)[None, :]).ravel()
     cells = grid.ravel()[(rows * w + cols)[:, None] + offsets]
@@ -156,6 +151,7 @@ def best_by_translation(a: np.ndarray, b: np.ndarray, ws: int, min_agree: int = 
     views = _aligned_views(a, b, ws)
     n_r, n_c = views.shape[:2]
     best = _Best(a.shape, b.shape, ws, min_agree)
+    a = np.where(a >= WALL, a, NEVER).astype(np.int8)  # unknown and yellow agree with nothing
     if n_r * n_c * ha * wa > DENSE_LIMIT:
         bound = _overlap_totals(a, b, ws).ravel()
         probe = np.argsort(-bound, kind="stable")[:PROBE]
@@ -183,25 +179,25 @@ def _gathered(views, a, ws, flat):
 
 def _window_scores(block: np.ndarray, a: np.ndarray, ws: int) -> np.ndarray:
     """Agreeing cells of every A window against the shifted B images of a (..., ha, wa) block."""
-    agree = block == a
-    agree &= a >= WALL
-    return _box_sums_wrapping(agree, ws)
+    return box_sums(block == a, ws)
 
 
-def _box_sums_wrapping(images: np.ndarray, ws: int) -> np.ndarray:
-    """WS x WS window sums over the last two axes, in the smallest unsigned type that holds WS².
+def box_sums(images: np.ndarray, ws: int) -> np.ndarray:
+    """WS x WS window sums of boolean images over the last two axes, as small unsigned ints.
 
-    Running sums wrap around, but no window sum exceeds WS², so the differences
-    come out exact with a quarter (or half) of the memory of int32.
+    Summed as WS shifted slices per axis: plain vector additions of one-byte
+    values, far faster than running sums along an inner axis.
     """
-    dtype = np.uint8 if ws * ws <= 255 else np.uint16 if ws * ws <= 65535 else np.uint32
-    *lead, h, w = images.shape
-    rows = np.zeros((*lead, h + 1, w), dtype=dtype)
-    np.cumsum(images, axis=-2, dtype=dtype, out=rows[..., 1:, :])
-    band = rows[..., ws:, :] - rows[..., :-ws, :]
-    cols = np.zeros((*lead, h - ws + 1, w + 1), dtype=dtype)
-    np.cumsum(band, axis=-1, dtype=dtype, out=cols[..., 1:])
-    return cols[..., ws:] - cols[..., :-ws]
+    dtype = np.uint8 if ws * ws <= 255 else np.uint16
+    data = images.view(np.uint8) if dtype is np.uint8 else images.astype(dtype)
+    h, w = images.shape[-2:]
+    rows = data[..., : h - ws + 1, :].copy()
+    for u in range(1, ws):
+        rows += data[..., u : u + h - ws + 1, :]
+    out = rows[..., :, : w - ws + 1].copy()
+    for v in range(1, ws):
+        out += rows[..., :, v : v + w - ws + 1]
+    return out
 
 
 class _Best:
@@ -248,15 +244,6 @@ def _aligned_views(a: np.ndarray, b: np.ndarray, ws: int) -> np.ndarray:
     padded = np.full((hb + 2 * pr, wb + 2 * pc), UNKNOWN, dtype=np.int8)
     padded[pr : pr + hb, pc : pc + wb] = b
     return sliding_window_view(padded, (ha, wa))
-
-
-def _box_sums(images: np.ndarray, ws: int) -> np.ndarray:
-    """Sum of every WS x WS window of each image in a stack (n, h, w) -> (n, h-ws+1, w-ws+1)."""
-    n, h, w = images.shape
-    c = np.zeros((n, h + 1, w + 1), dtype=np.int32)
-    np.cumsum(images, axis=1, dtype=np.int32, out=c[:, 1:, 1:])
-    np.cumsum(c[:, 1:, 1:], axis=2, out=c[:, 1:, 1:])
-    return c[:, ws:, ws:] - c[:, :-ws, ws:] - c[:, ws:, :-ws] + c[:, :-ws, :-ws]
 
 
 def _overlap_totals(a: np.ndarray, b: np.ndarray, ws: int) -> np.ndarray:

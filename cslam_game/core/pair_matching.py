@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .local_map import WALL, LocalMap
-from .matching import Match, Windows, _box_sums, best_match
+from .matching import Match, Windows, best_match, box_sums
 
 #: (window x window x cell) comparisons per block
 BLOCK = 1 << 22
@@ -114,7 +114,7 @@ def dirty_mask(
     if cursor < len(local.log):
         cells = np.array(local.log[cursor:], dtype=np.intp)
         changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
-    touched = _box_sums(changed[None], ws)[0] > 0
+    touched = box_sums(changed, ws) > 0
     return touched[windows.rows, windows.cols]
 
 
