@@ -169,7 +169,7 @@ class App:
         if self.banner:
             hud.draw_banner(
                 target,
-                pygame.Rect(layout.SIDEBAR_W, 0, lay.size[0] - layout.SIDEBAR_W, 28),
+                pygame.Rect(layout.SIDEBAR_W, 0, lay.size[0] - layout.SIDEBAR_W, lay.status.y),
                 self.text,
                 self.banner.message,
                 self.banner.error,
@@ -339,7 +339,7 @@ class App:
         b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
         verdict = "correct" if rec.correct else "WRONG"
         colour = palette.TEXT if rec.correct else palette.MATCH_WRONG
-        self.add_log(f"step {rec.step}: {a} + {b} merged at {rec.percent:.0f}% ({verdict})", colour)
+        self.add_log(f"step {rec.step}: {a} + {b} at {rec.percent:.0f}%, {verdict}", colour)
 
     def _on_finished(self) -> None:
         self._finished_logged = True
@@ -357,10 +357,8 @@ class App:
 
     def _log_start(self) -> None:
         c = self.config
-        self.add_log(
-            f"start: {self.snapshot.world.name}, {c.robots} robots, WS {c.ws}, AP {c.ap:g}, seed {c.seed}",
-            palette.TEXT_DIM,
-        )
+        line = f"start: {c.robots} robots, WS {c.ws}, AP {c.ap:g}, seed {c.seed}"
+        self.add_log(line, palette.TEXT_DIM)
 
     def show_banner(self, message: str, error: bool = True) -> None:
         self.banner = Banner(message, error, self.now + BANNER_S)
@@ -507,20 +505,31 @@ class App:
 def run_window(config: SimConfig, size: tuple[int, int], fps_cap: int = 60) -> int:
     """The interactive window; returns when the user quits."""
     app = App(config, size, threaded=True)
-    clock = pygame.time.Clock()
     try:
-        while app.running:
-            dt = clock.tick(fps_cap) / 1000.0
-            for event in pygame.event.get():
-                app.handle_event(event)
-            app.fps = clock.get_fps()
-            app.update(min(dt, 0.25))
-            app.draw()
-            pygame.display.flip()
+        run_loop(app, fps_cap)
     finally:
         app.close()
         pygame.quit()
     return 0
+
+
+def run_loop(app: App, fps_cap: int, seconds: float | None = None, on_frame=None) -> int:
+    """Events, update, draw, flip until the user quits (or ``seconds`` pass); returns frames drawn."""
+    clock = pygame.time.Clock()
+    frames, elapsed = 0, 0.0
+    while app.running and (seconds is None or elapsed < seconds):
+        dt = clock.tick(fps_cap) / 1000.0
+        elapsed += dt
+        for event in pygame.event.get():
+            app.handle_event(event)
+        app.fps = clock.get_fps()
+        app.update(min(dt, 0.25))
+        app.draw()
+        pygame.display.flip()
+        frames += 1
+        if on_frame is not None:
+            on_frame(app)
+    return frames
 
 
 RECORD_DT = 0.25  #: seconds of game time per recorded step (how long highlights last in a GIF)

@@ -107,9 +107,16 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
 
 
 def _pairs_text(pairs: list[tuple[str, float | None]]) -> str:
+    """Known percentages best first, then how many pairs wait (maps below WS x WS, or computing)."""
     if not pairs:
         return "all robots share one map"
-    shown = [f"{name} {'…' if p is None else f'{p:.0f}%'}" for name, p in pairs]
+    shown = [f"{name} {p:.0f}%" for name, p in pairs if p is not None and p >= 0]
+    small = sum(p is not None and p < 0 for _, p in pairs)
+    pending = sum(p is None for _, p in pairs)
+    if small:
+        shown.append(f"{small} pair{'s' * (small > 1)} wait for WS x WS maps")
+    if pending:
+        shown.append(f"{pending} computing…")
     return "  ".join(shown)
 
 
@@ -182,9 +189,9 @@ def draw_help(target: pygame.Surface, text: Text, rows: list[tuple[str, str]]) -
 def draw_banner(
     target: pygame.Surface, rect: pygame.Rect, text: Text, message: str, error: bool
 ) -> None:
-    """One line across the top of ``rect``: red for an error, blue for information."""
+    """One line across the bottom of ``rect``: red for an error, blue for information."""
     line = text.clipped(message, NORMAL, rect.width - 20)
-    bar = pygame.Rect(rect.x, rect.y, rect.width, 28)
+    bar = pygame.Rect(rect.x, rect.bottom - 28, rect.width, 28)
     target.fill(palette.BANNER_ERROR if error else palette.BANNER_INFO, bar)
     text.draw(target, line, (bar.x + 10, bar.y + 6), NORMAL)
 

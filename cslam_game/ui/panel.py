@@ -177,7 +177,9 @@ class SettingsPanel:
             value = _map_label(config.map) if name == "map" else getattr(config, name)
             if isinstance(value, bool):
                 value = "on" if value else "off"
-            self.set_value(name, "" if value is None else value)
+            value = "" if value is None else value
+            if str(self.value(name)) != str(value):  # rebuilding a widget is not free
+                self.set_value(name, value)
 
     def typing(self) -> bool:
         """True while a text field has the keyboard (game keys must not fire then)."""

@@ -17,6 +17,9 @@ from .snapshot import MergeEvent, Snapshot, Snapshotter
 
 #: ``request(UNLIMITED)``: step as fast as possible until told otherwise
 UNLIMITED = -1
+#: at full speed the worker steps for this long per frame's request, then waits for the next
+#: frame: the window (and the X server drawing it) keep their share of the CPU on small machines
+SLICE_S = 0.008
 
 
 class SyncRunner:
@@ -80,6 +83,7 @@ class ThreadRunner(SyncRunner):
     def __init__(self, sim: Simulation):
         self._lock = threading.Condition()
         self._closed = False
+        self._slice_end = 0.0
         super().__init__(sim)
         self._thread = threading.Thread(target=self._work, name="cslam-sim", daemon=True)
         self._thread.start()
@@ -92,7 +96,15 @@ class ThreadRunner(SyncRunner):
     def request(self, steps: int) -> None:
         with self._lock:
             super().request(steps)
+            self._slice_end = time.perf_counter() + SLICE_S
             self._lock.notify_all()
+
+    def _idle(self) -> bool:
+        if self._closed:
+            return False
+        if self._pending == 0 or self._shots.sim.finished:
+            return True
+        return self._pending == UNLIMITED and time.perf_counter() >= self._slice_end
 
     def poll(self, budget_s: float | None = None) -> Snapshot:
         with self._lock:
@@ -112,7 +124,7 @@ class ThreadRunner(SyncRunner):
     def _work(self) -> None:
         while True:
             with self._lock:
-                while not self._closed and (self._pending == 0 or self._shots.sim.finished):
+                while self._idle():
                     self._lock.wait()
                 if self._closed:
                     return

@@ -16,6 +16,7 @@ import time
 from ..core.matching import best_match
 from .snapshot import MapView, Snapshot
 
+PAUSE_S = 0.2  #: the worker's rest between sweeps
 Pair = tuple[int, int]  #: the two groups' keys, 0-based, lower first
 
 
@@ -23,17 +24,21 @@ def pair_stamp(a: MapView, b: MapView) -> tuple[int, int, int, int]:
     return (a.uid, a.version, b.uid, b.version)
 
 
-def best_percent(a: MapView, b: MapView, ws: int) -> float | None:
-    """The best window pair's percentage, None while a map is smaller than WS x WS."""
+#: the percentage shown while a map is still smaller than WS x WS (matching waits, SPEC)
+TOO_SMALL = -1.0
+
+
+def best_percent(a: MapView, b: MapView, ws: int) -> float:
+    """The best window pair's percentage, TOO_SMALL while a map is smaller than WS x WS."""
     match = best_match(a.grid, b.grid, ws)
-    return None if match is None else match.percent
+    return TOO_SMALL if match is None else match.percent
 
 
 class MatchStats:
     """Percentages by pair; ``refresh`` computes what changed (all of it, or within a budget)."""
 
     def __init__(self) -> None:
-        self._values: dict[Pair, tuple[tuple, float | None]] = {}
+        self._values: dict[Pair, tuple[tuple, float]] = {}
         self._ws = 0
 
     def refresh(self, shot: Snapshot, budget_s: float | None = None) -> None:
@@ -51,12 +56,12 @@ class MatchStats:
                 return
 
     def percents(self, shot: Snapshot) -> list[tuple[Pair, float | None]]:
-        """(pair, percent) for the snapshot's unmerged pairs, best first; unknown ones last."""
+        """(pair, percent) for the unmerged pairs, best first; TOO_SMALL, then None (not yet known)."""
         out = []
         for a, b in unmerged(shot):
             value = self._values.get((a.key, b.key))
             out.append(((a.key, b.key), None if value is None else value[1]))
-        return sorted(out, key=lambda item: -1.0 if item[1] is None else -item[1])
+        return sorted(out, key=lambda item: 2.0 if item[1] is None else -item[1])
 
     def reset(self) -> None:
         self._values.clear()
@@ -123,3 +128,4 @@ class ThreadedStats(MatchStats):
                         break
             else:
                 done = shot
+            time.sleep(PAUSE_S)  # at most a few sweeps a second: the window and the run come first

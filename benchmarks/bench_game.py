@@ -1,0 +1,80 @@
+"""Frames per second of the game window while the simulation runs at full speed (not a test).
+
+    python benchmarks/bench_game.py [--seconds 10] [--size 1280x800]
+
+Each scene runs the real window loop (worker-thread stepping, drawing,
+flip) with no frame-rate cap and the speed at "max"; a finished run restarts
+with the next seed, so the maps keep changing. Targets: >= 30 fps on maze121
+with 16 robots, >= 60 fps on a 100-cell map with 5 robots. Without a display
+it uses SDL's dummy driver (all drawing still happens; only the flip is free).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+
+import pygame  # noqa: E402
+
+from cslam_game.config import SimConfig  # noqa: E402
+from cslam_game.ui.app import SPEEDS, App, run_loop  # noqa: E402
+
+SCENES = (
+    ("maze121, 16 robots", SimConfig(map="maze121", robots=16, seed=0), 30),
+    ("map1 (96 free cells), 5 robots", SimConfig(map="map1", robots=5, seed=0), 60),
+)
+
+
+def bench(config: SimConfig, size: tuple[int, int], seconds: float) -> tuple[float, int, int]:
+    """(frames per second, steps done, restarts) over ``seconds`` of the window loop."""
+    app = App(config, size, threaded=True)
+    app.speed_index = len(SPEEDS) - 1
+    app.toggle_pause()
+    steps = {"done": 0, "restarts": 0, "last": 0}
+
+    def on_frame(app: App) -> None:
+        step = app.snapshot.step
+        steps["done"] += max(step - steps["last"], 0)
+        steps["last"] = step
+        if app.snapshot.finished:
+            steps["restarts"] += 1
+            steps["last"] = 0
+            app.new_starts()
+
+    try:
+        run_loop(app, 0, 1.0, on_frame)  # warm the caches
+        t0 = time.perf_counter()
+        frames = run_loop(app, 0, seconds, on_frame)
+        elapsed = time.perf_counter() - t0
+    finally:
+        app.close()
+    return frames / elapsed, steps["done"], steps["restarts"]
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description="frames per second of cslam-game")
+    parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--size", default="1280x800")
+    args = parser.parse_args()
+    size = tuple(int(v) for v in args.size.split("x"))
+    print(f"video driver: {os.environ.get('SDL_VIDEODRIVER', 'default')}, window {args.size}")
+    worst = 0
+    for name, config, target in SCENES:
+        fps, steps, restarts = bench(config, size, args.seconds)
+        ok = "ok" if fps >= target else "BELOW TARGET"
+        print(f"{name:32s} {fps:6.1f} fps (target {target}: {ok}); {steps} steps, {restarts} restarts")
+        worst = worst or int(fps < target)
+    pygame.quit()
+    return worst
+
+
+if __name__ == "__main__":
+    sys.exit(main())
