@@ -40,6 +40,8 @@ class SimConfig:
     max_steps: int | None = None
     #: accept only unambiguous, well-supported merges, and undo merges later contradicted
     merge_guard: bool = False
+    #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS²
+    guard_overlap: float = 0.5
 
     def __post_init__(self) -> None:
         _check_int("robots", self.robots, low=1)
@@ -47,6 +49,8 @@ class SimConfig:
         _check_int("seed", self.seed, low=0)
         if not isinstance(self.merge_guard, bool):
             raise ConfigError(f"merge_guard must be True or False, got {self.merge_guard!r}")
+        if not isinstance(self.guard_overlap, numbers.Real) or not 0 <= self.guard_overlap:
+            raise ConfigError(f"guard_overlap must be a number >= 0, got {self.guard_overlap!r}")
         if self.max_steps is not None:
             _check_int("max_steps", self.max_steps, low=0)
         if not isinstance(self.ap, numbers.Real) or isinstance(self.ap, bool):

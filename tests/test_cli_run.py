@@ -68,6 +68,7 @@ def test_starts_option(capsys):
         (["--strategy", "magic"], "invalid choice"),
         (["--landmarks", "magic"], "invalid choice"),
         (["--max-steps", "-3"], "max_steps must be at least 0"),
+        (["--merge-guard", "--guard-overlap", "-1"], "guard_overlap must be a number >= 0"),
     ],
 )
 def test_bad_input_exits_2_with_clear_message(capsys, args, needle):

@@ -81,6 +81,14 @@ def add_guard_option(g) -> None:
         help="accept only unambiguous, well-supported merges and undo merges that the "
         "robots' own observations later contradict (default off: the thesis)",
     )
+    g.add_argument(
+        "--guard-overlap",
+        type=float,
+        default=SimConfig.guard_overlap,
+        metavar="X",
+        help="with --merge-guard: agreeing cells the whole overlap must hold, in multiples "
+        f"of WS² (default {SimConfig.guard_overlap:g})",
+    )
 
 
 def config_from_args(args: argparse.Namespace) -> SimConfig:
@@ -97,4 +105,5 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
         landmarks=args.landmarks,
         max_steps=args.max_steps,
         merge_guard=args.merge_guard,
+        guard_overlap=args.guard_overlap,
     )

@@ -7,7 +7,8 @@ overlap that happens not to conflict. The guard accepts a translation only when
 
 1. its best window pair reaches AP,
 2. the whole overlap agrees (no conflict),
-3. the overlap carries evidence: at least ``MIN_OVERLAP`` x WS² agreeing cells, and
+3. the overlap carries evidence: at least ``min_overlap`` x WS² agreeing cells
+   (``SimConfig.guard_overlap``; the default 0.5 only bites below AP 50), and
 4. it is unambiguous: no other conflict-free translation agrees on as much as
    ``AMBIGUITY`` times its agreement.
 
@@ -25,8 +26,6 @@ import numpy as np
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import shift_correlation
 
-#: agreeing cells the whole overlap must hold, in multiples of WS² (bites at AP below 50)
-MIN_OVERLAP = 0.5
 #: refuse when another conflict-free translation agrees on this share of the candidate's cells
 AMBIGUITY = 0.6
 
@@ -42,7 +41,9 @@ class Verdict:
     refused: int = 0
 
 
-def choose(a: LocalMap, b: LocalMap, ws: int, pairs: np.ndarray) -> Verdict:
+def choose(
+    a: LocalMap, b: LocalMap, ws: int, pairs: np.ndarray, min_overlap: float = 0.5
+) -> Verdict:
     """Pick the first candidate translation that passes the guard.
 
     ``pairs``: every window pair reaching AP, rows of (A window frame row, col,
@@ -59,7 +60,7 @@ def choose(a: LocalMap, b: LocalMap, ws: int, pairs: np.ndarray) -> Verdict:
         shift = (offset[0] + a.origin[0] - b.origin[0], offset[1] + a.origin[1] - b.origin[1])
         at = (shift[0] % agree.shape[0]) * agree.shape[1] + shift[1] % agree.shape[1]
         rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
-        if clean[at] >= max(MIN_OVERLAP * ws * ws, 1) and rival < AMBIGUITY * clean[at]:
+        if clean[at] >= max(min_overlap * ws * ws, 1) and rival < AMBIGUITY * clean[at]:
             window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
             return Verdict(offset, int(row[4]), window_a, window_b, refused)
         refused += 1

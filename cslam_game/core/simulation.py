@@ -204,7 +204,7 @@ class Simulation:
             )
         windows = (self._windows(ga.map), self._windows(gb.map))
         pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
-        verdict = choose(ga.map, gb.map, self.config.ws, pairs)
+        verdict = choose(ga.map, gb.map, self.config.ws, pairs, self.config.guard_overlap)
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.offset is None:
             return None
