@@ -70,7 +70,9 @@ def main() -> int:
     for name, config, target in SCENES:
         fps, steps, restarts = bench(config, size, args.seconds)
         ok = "ok" if fps >= target else "BELOW TARGET"
-        print(f"{name:32s} {fps:6.1f} fps (target {target}: {ok}); {steps} steps, {restarts} restarts")
+        print(
+            f"{name:32s} {fps:6.1f} fps (target {target}: {ok}); {steps} steps, {restarts} restarts"
+        )
         worst = worst or int(fps < target)
     pygame.quit()
     return worst

@@ -1,4 +1,4 @@
-"""Entry points: ``cslam-game`` (ui.app:main) and ``python -m cslam_game``, headless output, bad input."""
+"""Entry points: `cslam-game` (ui.app:main), `python -m cslam_game`, headless output, bad input."""
 
 from __future__ import annotations
 
@@ -25,7 +25,9 @@ def run_module(*args: str) -> subprocess.CompletedProcess:
 
 def test_headless_screenshot(tmp_path, capsys):
     out = tmp_path / "out.png"
-    code = main(["--headless", "--steps", "4", "--screenshot", str(out), "--map", "map2", "--robots", "3"])
+    code = main(
+        ["--headless", "--steps", "4", "--screenshot", str(out), "--map", "map2", "--robots", "3"]
+    )
     assert code == 0 and out.is_file()
     assert pygame.image.load(str(out)).get_size() == (1280, 800)
     assert "step 4" in capsys.readouterr().out
@@ -35,7 +37,9 @@ def test_headless_record_one_frame_per_step(tmp_path):
     from PIL import Image
 
     out = tmp_path / "run.gif"
-    code = main(["--headless", "--steps", "5", "--record", str(out), "--size", "640x400", "--robots", "2"])
+    code = main(
+        ["--headless", "--steps", "5", "--record", str(out), "--size", "640x400", "--robots", "2"]
+    )
     assert code == 0
     with Image.open(out) as gif:
         assert gif.n_frames == 6  # step 0 and one a step

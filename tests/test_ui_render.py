@@ -1,4 +1,4 @@
-"""What is drawn: panels exactly as the goldens, the window within a tolerance, and what the pixels mean."""
+"""What is drawn: panels exactly as goldens, the window within a tolerance, what pixels mean."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def test_panel_matches_its_golden_exactly(tile):
 
 
 def test_window_matches_its_golden_within_a_tolerance():
-    """The sidebar (widgets, built from SimConfig's fields) is left out: it grows with new options."""
+    """The sidebar is left out: its widgets come from SimConfig's fields and grow with them."""
     app, surface = scenes.render_window()
     try:
         drawn = pixels(surface).astype(int)
@@ -54,7 +54,10 @@ def test_golden_scene_shows_a_merge():
         rect, tile = app.true_map_geometry()
         rec = app.flashes[0].event.record
         start = app.snapshot.robots[rec.robots[0] - 1].start
-        top_left = (rect.y + (rec.window_a[0] + start[0]) * tile, rect.x + (rec.window_a[1] + start[1]) * tile)
+        top_left = (
+            rect.y + (rec.window_a[0] + start[0]) * tile,
+            rect.x + (rec.window_a[1] + start[1]) * tile,
+        )
         # the outline runs just outside the window's top edge, in the "correct" colour
         y, x = top_left[0] - 1, top_left[1] + tile
         assert tuple(pixels(surface)[y, x]) == palette.MATCH_OK
@@ -82,7 +85,10 @@ def test_pixel_meaning_robots_and_yellow_fields(steps):
         rect, tile = app.true_map_geometry()
         cells = [r.pos for r in shot.robots]
         for robot in shot.robots:
-            if cells.count(robot.pos) > 1 and cells[::-1].index(robot.pos) != len(cells) - 1 - robot.index:
+            if (
+                cells.count(robot.pos) > 1
+                and cells[::-1].index(robot.pos) != len(cells) - 1 - robot.index
+            ):
                 continue  # another robot on the cell is drawn over it
             x, y = render.cell_centre(robot.pos, tile)
             assert tuple(screen[rect.y + y, rect.x + x]) == palette.robot_colour(robot.index)

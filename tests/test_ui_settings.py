@@ -1,4 +1,4 @@
-"""The settings panel builds the same SimConfig as the CLI; Apply restarts with it; bad input shows a banner."""
+"""The settings panel builds the CLI's SimConfig; Apply restarts with it; bad input: a banner."""
 
 from __future__ import annotations
 
@@ -36,7 +36,9 @@ def press_apply(app: App) -> None:
 def choose_map(app: App, name: str) -> None:
     app.panel.set_value("map", name)
     widget = app.panel.widgets["map"]
-    app.handle_event(pygame.event.Event(pygame_gui.UI_DROP_DOWN_MENU_CHANGED, ui_element=widget, text=name))
+    app.handle_event(
+        pygame.event.Event(pygame_gui.UI_DROP_DOWN_MENU_CHANGED, ui_element=widget, text=name)
+    )
 
 
 def test_every_config_field_has_a_widget_with_the_cores_choices(app):

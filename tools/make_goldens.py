@@ -1,6 +1,6 @@
 """Regenerate the golden PNGs in ``tests/golden/`` (then look at them before committing).
 
-    SDL_VIDEODRIVER=dummy python tools/make_goldens.py
+SDL_VIDEODRIVER=dummy python tools/make_goldens.py
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 import pygame  # noqa: E402
-
 from golden import scenes  # noqa: E402
 
 
@@ -30,7 +29,10 @@ def main() -> int:
         print(f"wrote {path}")
     app, surface = scenes.render_window()
     pygame.image.save(surface, str(scenes.window_path()))
-    print(f"wrote {scenes.window_path()} (step {app.snapshot.step}, merges {len(app.snapshot.merges)})")
+    print(
+        f"wrote {scenes.window_path()} "
+        f"(step {app.snapshot.step}, merges {len(app.snapshot.merges)})"
+    )
     app.close()
     return 0
 

@@ -1,4 +1,4 @@
-"""The pygame front end. Only this package imports pygame; it reads the core's state, never writes it."""
+"""The pygame front end. Only this package imports pygame; it reads the core's state only."""
 
 import os
 

@@ -109,7 +109,7 @@ class App:
     # -- the frame ----------------------------------------------------------------
 
     def update(self, dt: float) -> None:
-        """Advance time by ``dt`` seconds: ask for steps at the chosen speed and take the results."""
+        """Advance ``dt`` seconds: ask for steps at the chosen speed, take the results."""
         self.now += dt
         self._ask_for_steps(dt)
         budget = (
@@ -149,8 +149,7 @@ class App:
 
     @property
     def layout(self) -> layout.Layout:
-        lay = layout.compute(self.screen.get_size())
-        return lay
+        return layout.compute(self.screen.get_size())
 
     def draw(self, target: pygame.Surface | None = None) -> pygame.Surface:
         """Draw the whole window (onto the screen unless ``target`` is given)."""
@@ -160,9 +159,10 @@ class App:
         shot = self.snapshot
         self._draw_true_map(target, lay.true_map, shot)
         self._draw_panels(target, lay.panels, shot)
-        legend = lay.legend.move(0, self.panel.bottom - lay.legend.y)
+        side = lay.sidebar.inflate(-2 * layout.GAP, 0)
+        legend = pygame.Rect(side.x, self.panel.bottom, side.width, 0)
         below = hud.draw_legend(target, legend, self.text, len(shot.robots))
-        log_rect = pygame.Rect(lay.log.x, below + 6, lay.log.width, lay.status.y - below - 12)
+        log_rect = pygame.Rect(side.x, below + 6, side.width, lay.status.y - below - 12)
         hud.draw_log(target, log_rect, self.text, self.log)
         hud.draw_status(target, lay.status, self.text, self.status())
         self.manager.draw_ui(target)
@@ -209,7 +209,8 @@ class App:
             speed=speed,
             pairs=pairs,
             ap=shot.ap,
-            title=f"{shot.world.name} · {len(shot.robots)} robots · WS {shot.ws} · AP {shot.ap:g} · seed {self.config.seed}",
+            title=f"{shot.world.name} · {len(shot.robots)} robots · WS {shot.ws} · "
+            f"AP {shot.ap:g} · seed {self.config.seed}",
         )
 
     # -- true map -------------------------------------------------------------------
@@ -320,12 +321,13 @@ class App:
             target.fill(palette.robot_colour(index), chip)
             x += 12
         names = ", ".join(str(m + 1) for m in entry.view.members)
+        plural = "s" if len(entry.view.members) > 1 else ""
         if entry.ghost:
             rec = entry.ghost.event.record
-            label = f"robot{'s' if len(entry.view.members) > 1 else ''} {names}: merged into {rec.robots[0]}"
+            label = f"robot{plural} {names}: merged into {rec.robots[0]}"
             colour = palette.TEXT_DIM
         else:
-            label = f"robot{'s' if len(entry.view.members) > 1 else ''} {names}"
+            label = f"robot{plural} {names}"
             colour = palette.TEXT
         label = self.text.clipped(label, hud.SMALL, cell.right - x - 4)
         self.text.draw(target, label, (x + 2, cell.y + 2), hud.SMALL, colour)
@@ -478,7 +480,7 @@ class App:
         self.manager.set_window_resolution(self.screen.get_size())
 
     def click(self, pos: tuple[int, int]) -> None:
-        """While paused at step 0, a click on a free cell of the true map moves the next robot there."""
+        """Paused at step 0, a click on a free cell of the true map moves the next robot there."""
         rect, tile = self.true_map_geometry()
         if not rect.collidepoint(pos) or not self.show_hint:
             return
@@ -514,7 +516,7 @@ def run_window(config: SimConfig, size: tuple[int, int], fps_cap: int = 60) -> i
 
 
 def run_loop(app: App, fps_cap: int, seconds: float | None = None, on_frame=None) -> int:
-    """Events, update, draw, flip until the user quits (or ``seconds`` pass); returns frames drawn."""
+    """Events, update, draw, flip until quit (or ``seconds`` pass); returns frames drawn."""
     clock = pygame.time.Clock()
     frames, elapsed = 0, 0.0
     while app.running and (seconds is None or elapsed < seconds):
@@ -567,7 +569,8 @@ def run_headless(
             print(f"wrote {record} ({len(recorder.frames)} frames)")
         if not screenshot and not record:
             print(
-                f"step {app.snapshot.step}, {app.state_word()}; nothing saved (use --screenshot or --record)"
+                f"step {app.snapshot.step}, {app.state_word()}; "
+                "nothing saved (use --screenshot or --record)"
             )
     finally:
         app.close()

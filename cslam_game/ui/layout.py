@@ -28,29 +28,17 @@ MIN_WINDOW = (640, 400)
 @dataclass(frozen=True)
 class Layout:
     size: tuple[int, int]
-    settings: pygame.Rect
-    legend: pygame.Rect
-    log: pygame.Rect
+    sidebar: pygame.Rect  #: settings widgets, then the legend, then the log, stacked by the app
     true_map: pygame.Rect
     panels: pygame.Rect
     status: pygame.Rect
-
-
-#: height of the settings widgets column (pygame_gui); the legend and log share the rest
-SETTINGS_H = 330
-LEGEND_H = 150
 
 
 def compute(size: tuple[int, int]) -> Layout:
     """The rectangles for a window of ``size`` (smaller sizes are laid out as the minimum)."""
     w, h = max(size[0], MIN_WINDOW[0]), max(size[1], MIN_WINDOW[1])
     body_h = h - STATUS_H
-    side = pygame.Rect(0, 0, SIDEBAR_W, body_h)
-    settings = pygame.Rect(0, 0, SIDEBAR_W, min(SETTINGS_H, body_h))
-    legend = pygame.Rect(GAP, settings.bottom, SIDEBAR_W - 2 * GAP, LEGEND_H)
-    log = pygame.Rect(
-        GAP, legend.bottom + GAP, SIDEBAR_W - 2 * GAP, side.bottom - legend.bottom - 2 * GAP
-    )
+    sidebar = pygame.Rect(0, 0, SIDEBAR_W, body_h)
     main = pygame.Rect(SIDEBAR_W, 0, w - SIDEBAR_W, body_h)
     half = (main.width - GAP) // 2
     true_map = pygame.Rect(main.x + GAP, GAP, half - GAP, body_h - 2 * GAP)
@@ -58,7 +46,7 @@ def compute(size: tuple[int, int]) -> Layout:
         true_map.right + GAP, GAP, main.right - true_map.right - 2 * GAP, body_h - 2 * GAP
     )
     status = pygame.Rect(0, body_h, w, STATUS_H)
-    return Layout((w, h), settings, legend, log, true_map, panels, status)
+    return Layout((w, h), sidebar, true_map, panels, status)
 
 
 def grid_cells(

@@ -56,7 +56,7 @@ class MatchStats:
                 return
 
     def percents(self, shot: Snapshot) -> list[tuple[Pair, float | None]]:
-        """(pair, percent) for the unmerged pairs, best first; TOO_SMALL, then None (not yet known)."""
+        """(pair, percent) of the unmerged pairs, best first; TOO_SMALL, then None (unknown)."""
         out = []
         for a, b in unmerged(shot):
             value = self._values.get((a.key, b.key))

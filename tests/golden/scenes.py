@@ -14,7 +14,12 @@ from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW
 from cslam_game.core.world import WorldMap
 
 HERE = Path(__file__).resolve().parent
-PANEL_TILES = (6, 12, 24, 32)  #: flat fills below 10 px, scaled sprites above, the sprite size itself
+PANEL_TILES = (
+    6,
+    12,
+    24,
+    32,
+)  #: flat fills below 10 px, scaled sprites above, the sprite size itself
 WINDOW_SIZE = (1000, 640)
 WINDOW_STEPS = 9  #: a merge happened on step 9: its windows are highlighted
 
