@@ -132,7 +132,8 @@ def test_keys_do_nothing_while_typing_a_seed(app):
     app.handle_event(key(pygame.K_SPACE))
     app.handle_event(key(pygame.K_q))
     assert app.paused and app.running
-    app.panel.widgets["seed"].unfocus()
+    app.handle_event(key(pygame.K_ESCAPE))  # leaves the field, does not quit
+    assert app.running and not app.typing()
     app.handle_event(key(pygame.K_SPACE))
     assert not app.paused
 

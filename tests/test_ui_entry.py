@@ -110,3 +110,24 @@ def test_help_lists_the_keys_and_the_run_options():
 def test_console_script_is_declared():
     text = (ROOT / "pyproject.toml").read_text()
     assert 'cslam-game = "cslam_game.ui.app:main"' in text
+
+
+def test_console_script_runs_when_installed(tmp_path):
+    script = Path(sys.executable).parent / "cslam-game"
+    if not script.exists():
+        pytest.skip("package not installed (pip install -e .)")
+    out = tmp_path / "c.png"
+    env = dict(os.environ, SDL_VIDEODRIVER="dummy")
+    args = [
+        str(script),
+        "--headless",
+        "--steps",
+        "1",
+        "--screenshot",
+        str(out),
+        "--size",
+        "640x400",
+    ]
+    result = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert out.is_file()

@@ -384,6 +384,12 @@ class App:
             and event.ui_element is self.panel.widgets.get("map")
         ):
             self._check_chosen_map()
+        leave = event.type == pygame_gui.UI_TEXT_ENTRY_FINISHED or (
+            event.type == pygame.KEYDOWN and event.key == pygame.K_ESCAPE and self.typing()
+        )
+        if leave:  # Enter or Esc in a text field hands the keyboard back to the game
+            self.panel.release_keyboard()
+            return
         controls.handle_event(self, event)
 
     def typing(self) -> bool:

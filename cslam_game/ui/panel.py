@@ -181,6 +181,12 @@ class SettingsPanel:
             if str(self.value(name)) != str(value):  # rebuilding a widget is not free
                 self.set_value(name, value)
 
+    def release_keyboard(self) -> None:
+        """Leave any text field, so the game's keys work again."""
+        for widget in self.widgets.values():
+            if isinstance(widget, UITextEntryLine) and widget.is_focused:
+                widget.unfocus()
+
     def typing(self) -> bool:
         """True while a text field has the keyboard (game keys must not fire then)."""
         return any(isinstance(w, UITextEntryLine) and w.is_focused for w in self.widgets.values())
