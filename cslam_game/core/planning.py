@@ -38,53 +38,37 @@ def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Headi
 
 
 def nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> tuple[Heading, tuple[int, int]] | None:
-    """BFS over known free cells to the nearest yellow field: (first move, that field).
-
-    Each queued cell carries the first move that reached it, so no path is rebuilt;
-    the search stops at the first yellow field it discovers (FIFO: the one a
-    textbook BFS would dequeue first).
-    """
-    flat, width = local.padded_flat()
-    r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
-    if not (0 < r < len(flat) // width - 1 and 0 < c < width - 1):
-        return None
-    start = r * width + c
-    deltas = (-width, 1, width, -1)  # N, E, S, W
-    seen = bytearray(len(flat))
-    seen[start] = 1
-    cells, moves = [start], [-1]
-    i = 0
-    while i < len(cells):
-        cell, move = cells[i], moves[i]
-        i += 1
-        for d, delta in enumerate(deltas):
-            nxt = cell + delta
-            if seen[nxt]:
-                continue
-            seen[nxt] = 1
-            code = flat[nxt]
-            if code == YELLOW:
-                return HEADINGS[d if move < 0 else move], _frame_cell(local, nxt, width)
-            if code >= 0:
-                cells.append(nxt)
-                moves.append(d if move < 0 else move)
+    """BFS over known free cells to the nearest yellow field: (first move, that field)."""
+    found = search_yellow(local, pos, first_only=True)
+    for target, (_, move) in found.items():
+        return HEADINGS[move], target
     return None
 
 
 def yellow_distances(
     local: LocalMap, pos: tuple[int, int]
 ) -> dict[tuple[int, int], tuple[int, int]]:
-    """Every reachable yellow field -> (path length, first move), by one BFS over free cells.
+    """Every reachable yellow field -> (path length, first move): what coordination needs."""
+    return search_yellow(local, pos, first_only=False)
 
-    Unlike ``nearest_yellow`` the search passes through yellow fields (they are
-    known free) and runs to the end: coordination needs all distances.
+
+def search_yellow(
+    local: LocalMap, pos: tuple[int, int], first_only: bool
+) -> dict[tuple[int, int], tuple[int, int]]:
+    """Breadth-first search over known free cells from ``pos``, neighbours in N, E, S, W order.
+
+    Yellow field (frame coordinates) -> (path length, first move of the path). Each
+    queued cell carries the first move that reached it, so no path is rebuilt. With
+    ``first_only`` the search stops at the first yellow field it discovers (FIFO:
+    the one a textbook BFS would dequeue first); otherwise it runs to the end,
+    passing through yellow fields (they are known free).
     """
     flat, width = local.padded_flat()
     r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
     if not (0 < r < len(flat) // width - 1 and 0 < c < width - 1):
         return {}
     start = r * width + c
-    deltas = (-width, 1, width, -1)
+    deltas = (-width, 1, width, -1)  # N, E, S, W
     seen = bytearray(len(flat))
     seen[start] = 1
     cells, moves, dists = [start], [-1], [0]
@@ -103,6 +87,8 @@ def yellow_distances(
                 first = d if move < 0 else move
                 if code == YELLOW:
                     found[_frame_cell(local, nxt, width)] = (dist + 1, first)
+                    if first_only:
+                        return found
                 cells.append(nxt)
                 moves.append(first)
                 dists.append(dist + 1)
