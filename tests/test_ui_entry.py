@@ -131,3 +131,19 @@ def test_console_script_runs_when_installed(tmp_path):
     result = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
     assert result.returncode == 0, result.stderr
     assert out.is_file()
+
+
+def test_window_loop_plays_in_a_thread_and_quits_on_close():
+    from cslam_game.config import SimConfig
+    from cslam_game.ui.app import QUIET_FRAMES, App, run_loop
+
+    app = App(SimConfig(map="map1"), (800, 500), threaded=True)
+    try:
+        app.toggle_pause()
+        frames = run_loop(app, 0, seconds=0.5)
+        assert frames > QUIET_FRAMES and app.snapshot.step > 0  # the worker stepped meanwhile
+        pygame.event.post(pygame.event.Event(pygame.QUIT))
+        run_loop(app, 0, seconds=5)
+        assert not app.running
+    finally:
+        app.close()

@@ -180,6 +180,17 @@ class App:
             hud.draw_help(target, self.text, controls.help_rows())
         return target
 
+    def overlays_shown(self) -> bool:
+        """Something drawn over several regions (help, hint, banner) or a text field is active."""
+        return self.help or self.show_hint or self.banner is not None or self.typing()
+
+    def live_rects(self) -> list[pygame.Rect]:
+        """The regions that change while a run plays: maps, status bar, legend and log."""
+        lay = self.layout
+        below = self.panel.bottom
+        side = pygame.Rect(0, below, layout.SIDEBAR_W, lay.status.y - below)
+        return [lay.true_map, lay.panels, lay.status, side]
+
     @property
     def show_hint(self) -> bool:
         return self.paused and self.snapshot.step == 0 and self.autoplay
@@ -524,21 +535,29 @@ def run_window(config: SimConfig, size: tuple[int, int], fps_cap: int = 60) -> i
 def run_loop(app: App, fps_cap: int, seconds: float | None = None, on_frame=None) -> int:
     """Events, update, draw, flip until quit (or ``seconds`` pass); returns frames drawn."""
     clock = pygame.time.Clock()
-    frames, elapsed = 0, 0.0
+    frames, elapsed, quiet = 0, 0.0, 0
     while app.running and (seconds is None or elapsed < seconds):
         dt = clock.tick(fps_cap) / 1000.0
         elapsed += dt
-        for event in pygame.event.get():
+        events = pygame.event.get()
+        for event in events:
             app.handle_event(event)
+        quiet = 0 if events else quiet + 1
         app.fps = clock.get_fps()
         app.update(min(dt, 0.25))
         app.draw()
-        pygame.display.flip()
+        if quiet < QUIET_FRAMES or app.overlays_shown():
+            pygame.display.flip()  # widgets may be animating: send the whole window
+        else:
+            pygame.display.update(app.live_rects())
         frames += 1
         if on_frame is not None:
             on_frame(app)
     return frames
 
+
+#: after this many frames without input only the live regions are sent to the display
+QUIET_FRAMES = 30
 
 RECORD_DT = 0.25  #: seconds of game time per recorded step (how long highlights last in a GIF)
 
