@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from cslam_game.core.directions import DIRECTIONS, Heading
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
-from cslam_game.core.planning import first_step_to_nearest_yellow, plan_thesis
+from cslam_game.core.planning import first_step_to_nearest_yellow, plan_thesis, yellow_distances
 
 CODES = {"#": WALL, "y": YELLOW, "?": UNKNOWN, ".": 0}
 
@@ -130,3 +130,47 @@ def test_bfs_equals_textbook_bfs(seed, h, w):
     grid[start] = 0
     m = LocalMap(grid.astype(np.int8), start)
     assert first_step_to_nearest_yellow(m, (0, 0)) == reference_first_step(grid, start)
+
+
+def reference_yellow_distances(grid, start):
+    """Textbook BFS through every known free cell: yellow -> (length, first move of its path)."""
+    h, w = grid.shape
+    parent, dist = {start: None}, {start: 0}
+    queue = deque([start])
+    while queue:
+        cell = queue.popleft()
+        for dr, dc in DIRECTIONS:
+            nxt = (cell[0] + dr, cell[1] + dc)
+            if 0 <= nxt[0] < h and 0 <= nxt[1] < w and nxt not in parent:
+                if grid[nxt] == YELLOW or grid[nxt] >= 0:
+                    parent[nxt], dist[nxt] = cell, dist[cell] + 1
+                    queue.append(nxt)
+    out = {}
+    for cell in parent:
+        if grid[cell] == YELLOW and cell != start:
+            step = cell
+            while parent[step] != start:
+                step = parent[step]
+            move = DIRECTIONS.index((step[0] - start[0], step[1] - start[1]))
+            out[(cell[0] - start[0], cell[1] - start[1])] = (dist[cell], move)
+    return out
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 12), st.integers(3, 12))
+def test_group_search_equals_one_textbook_bfs_per_robot(seed, h, w):
+    rng = np.random.default_rng(seed)
+    grid = rng.choice([UNKNOWN, WALL, YELLOW, 0, 3], size=(h, w), p=[0.15, 0.3, 0.1, 0.3, 0.15])
+    starts = [(int(rng.integers(h)), int(rng.integers(w))) for _ in range(3)]
+    for s in starts:
+        grid[s] = 0
+    origin = starts[0]
+    m = LocalMap(grid.astype(np.int8), origin)
+    frame = [(r - origin[0], c - origin[1]) for r, c in starts]
+    got = yellow_distances(m, frame)
+    for pos, start, found in zip(frame, starts, got):
+        expected = {
+            (dr + pos[0], dc + pos[1]): v
+            for (dr, dc), v in reference_yellow_distances(grid, start).items()
+        }
+        assert found == expected

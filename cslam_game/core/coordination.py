@@ -10,9 +10,11 @@ spread out. No two robots take the same field while an unclaimed one is
 reachable. A robot's previous target earns a small bonus (hysteresis), so
 targets do not flap from step to step.
 
-Travel costs are true path lengths on the shared map: one breadth-first search
-per robot per step gives the distances to every yellow field and the first
-move toward each, so the chosen move needs no second search.
+Travel costs are true path lengths on the shared map: one multi-source
+breadth-first search per group and step gives every robot's distance to every
+yellow field and its first move toward each, so the chosen move needs no second
+search. (Its work is still that of one search per robot: every robot-to-field
+distance is needed, and no exact shortcut gives them all for less.)
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ def assign_targets(
     local: LocalMap, positions: list[tuple[int, int]], previous: list[Target | None]
 ) -> list[Plan]:
     """Per robot (in the given order): its move and target yellow field, or (None, None)."""
-    searches = [yellow_distances(local, pos) for pos in positions]
+    searches = yellow_distances(local, positions)
     targets = sorted(set().union(*searches))
     plan: list[Plan] = [(None, None)] * len(positions)
     if not targets:

@@ -39,59 +39,61 @@ def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Headi
 
 def nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> tuple[Heading, tuple[int, int]] | None:
     """BFS over known free cells to the nearest yellow field: (first move, that field)."""
-    found = search_yellow(local, pos, first_only=True)
+    (found,) = search_yellow(local, [pos], first_only=True)
     for target, (_, move) in found.items():
         return HEADINGS[move], target
     return None
 
 
 def yellow_distances(
-    local: LocalMap, pos: tuple[int, int]
-) -> dict[tuple[int, int], tuple[int, int]]:
-    """Every reachable yellow field -> (path length, first move): what coordination needs."""
-    return search_yellow(local, pos, first_only=False)
+    local: LocalMap, positions: list[tuple[int, int]]
+) -> list[dict[tuple[int, int], tuple[int, int]]]:
+    """Per robot: every reachable yellow field -> (path length, first move), in one search."""
+    return search_yellow(local, positions, first_only=False)
 
 
 def search_yellow(
-    local: LocalMap, pos: tuple[int, int], first_only: bool
-) -> dict[tuple[int, int], tuple[int, int]]:
-    """Breadth-first search over known free cells from ``pos``, neighbours in N, E, S, W order.
+    local: LocalMap, positions: list[tuple[int, int]], first_only: bool
+) -> list[dict[tuple[int, int], tuple[int, int]]]:
+    """Breadth-first search over known free cells from every position at once.
 
-    Yellow field (frame coordinates) -> (path length, first move of the path). Each
-    queued cell carries the first move that reached it, so no path is rebuilt. With
-    ``first_only`` the search stops at the first yellow field it discovers (FIFO:
-    the one a textbook BFS would dequeue first); otherwise it runs to the end,
-    passing through yellow fields (they are known free).
+    Per position: yellow field (frame coordinates) -> (path length, first move).
+    One queue carries (cell, searcher, first move, length), so each searcher's
+    cells come out in its own BFS order (neighbours N, E, S, W) and no path is
+    rebuilt; the work is that of one search per position. With ``first_only`` (one
+    position) the search stops at the first yellow field it discovers (FIFO: the
+    one a textbook BFS would dequeue first); otherwise it runs to the end, passing
+    through yellow fields (they are known free).
     """
     flat, width = local.padded_flat()
-    r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
-    if not (0 < r < len(flat) // width - 1 and 0 < c < width - 1):
-        return {}
-    start = r * width + c
+    size, height = len(flat), len(flat) // width
+    found: list[dict[tuple[int, int], tuple[int, int]]] = [{} for _ in positions]
+    seen = bytearray(size * len(positions))
+    queue: list[tuple[int, int, int, int]] = []
+    for who, pos in enumerate(positions):
+        r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
+        if 0 < r < height - 1 and 0 < c < width - 1:
+            queue.append((r * width + c, who, -1, 0))
+            seen[who * size + r * width + c] = 1
     deltas = (-width, 1, width, -1)  # N, E, S, W
-    seen = bytearray(len(flat))
-    seen[start] = 1
-    cells, moves, dists = [start], [-1], [0]
-    found: dict[tuple[int, int], tuple[int, int]] = {}
     i = 0
-    while i < len(cells):
-        cell, move, dist = cells[i], moves[i], dists[i]
+    while i < len(queue):
+        cell, who, move, dist = queue[i]
         i += 1
+        base = who * size
         for d, delta in enumerate(deltas):
             nxt = cell + delta
-            if seen[nxt]:
+            if seen[base + nxt]:
                 continue
-            seen[nxt] = 1
+            seen[base + nxt] = 1
             code = flat[nxt]
             if code == YELLOW or code >= 0:
                 first = d if move < 0 else move
                 if code == YELLOW:
-                    found[_frame_cell(local, nxt, width)] = (dist + 1, first)
+                    found[who][_frame_cell(local, nxt, width)] = (dist + 1, first)
                     if first_only:
                         return found
-                cells.append(nxt)
-                moves.append(first)
-                dists.append(dist + 1)
+                queue.append((nxt, who, first, dist + 1))
     return found
 
 
