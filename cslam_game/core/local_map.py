@@ -49,7 +49,7 @@ class LocalMap:
         self.uid = next(_ids)
         #: frame cells in the order they were written: lets matchers re-examine only what changed
         self.log: list[tuple[int, int]] = []
-        self._flat: tuple[int, list[int]] | None = None
+        self._flat: tuple[int, list[int], bytes] | None = None
 
     @classmethod
     def initial(cls) -> LocalMap:
@@ -101,15 +101,17 @@ class LocalMap:
         self.origin = (-ntop, -nleft)
         self.version += 1
 
-    def padded_flat(self) -> tuple[list[int], int]:
-        """The grid with a one-cell unknown border as a flat list, and its row width.
+    def padded_flat(self) -> tuple[list[int], int, bytes]:
+        """The grid with a one-cell unknown border, flat: codes, row width, and not-walkable flags.
 
-        Cached per version: searches read Python ints with no bounds checks.
+        Cached per version, so searches read Python ints with no bounds checks and
+        start from a copy of the flags (walls and unknown cells count as seen).
         """
         if self._flat is None or self._flat[0] != self.version:
-            padded = np.pad(self.grid, 1, constant_values=UNKNOWN)
-            self._flat = (self.version, padded.ravel().tolist())
-        return self._flat[1], self.grid.shape[1] + 2
+            padded = np.pad(self.grid, 1, constant_values=UNKNOWN).ravel()
+            blocked = ((padded != YELLOW) & (padded < 0)).astype(np.uint8).tobytes()
+            self._flat = (self.version, padded.tolist(), blocked)
+        return self._flat[1], self.grid.shape[1] + 2, self._flat[2]
 
     def known_cells(self) -> int:
         return int(np.count_nonzero(self.grid != UNKNOWN))

@@ -65,10 +65,10 @@ def search_yellow(
     one a textbook BFS would dequeue first); otherwise it runs to the end, passing
     through yellow fields (they are known free).
     """
-    flat, width = local.padded_flat()
+    flat, width, blocked = local.padded_flat()
     size, height = len(flat), len(flat) // width
     found: list[dict[tuple[int, int], tuple[int, int]]] = [{} for _ in positions]
-    seen = bytearray(size * len(positions))
+    seen = bytearray(blocked * len(positions))  # walls and unknown cells are never entered
     queue: list[tuple[int, int, int, int]] = []
     for who, pos in enumerate(positions):
         r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
@@ -86,14 +86,12 @@ def search_yellow(
             if seen[base + nxt]:
                 continue
             seen[base + nxt] = 1
-            code = flat[nxt]
-            if code == YELLOW or code >= 0:
-                first = d if move < 0 else move
-                if code == YELLOW:
-                    found[who][_frame_cell(local, nxt, width)] = (dist + 1, first)
-                    if first_only:
-                        return found
-                queue.append((nxt, who, first, dist + 1))
+            first = d if move < 0 else move
+            if flat[nxt] == YELLOW:
+                found[who][_frame_cell(local, nxt, width)] = (dist + 1, first)
+                if first_only:
+                    return found
+            queue.append((nxt, who, first, dist + 1))
     return found
 
 
