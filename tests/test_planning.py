@@ -101,24 +101,12 @@ def test_nothing_to_explore():
 
 
 def reference_first_step(grid, start):
-    """Textbook BFS with parents (expansion N, E, S, W), then walk the path back."""
-    h, w = grid.shape
-    parent = {start: None}
-    queue = deque([start])
-    while queue:
-        cell = queue.popleft()
-        if grid[cell] == YELLOW and cell != start:
-            while parent[cell] != start:
-                cell = parent[cell]
-            d = (cell[0] - start[0], cell[1] - start[1])
-            return Heading(DIRECTIONS.index(d))
-        for dr, dc in DIRECTIONS:
-            nxt = (cell[0] + dr, cell[1] + dc)
-            if 0 <= nxt[0] < h and 0 <= nxt[1] < w and nxt not in parent:
-                if grid[nxt] == YELLOW or grid[nxt] >= 0:
-                    parent[nxt] = cell
-                    queue.append(nxt)
-    return None
+    """The nearest yellow field's first move: least path length, then BFS discovery order."""
+    found = reference_yellow_distances(grid, start)
+    if not found:
+        return None
+    _, (_, move) = min(found.items(), key=lambda item: item[1][0])
+    return Heading(move)
 
 
 @settings(max_examples=150, deadline=None)
