@@ -17,6 +17,7 @@ from pathlib import Path
 import pygame
 
 from ..config import SimConfig
+from ..core.result import MergeRecord
 from ..core.simulation import Simulation
 from ..errors import CslamError
 from . import controls, hud, layout, palette, render
@@ -102,6 +103,7 @@ class App:
         self._credit = 0.0
         self._stats_at = -1.0
         self._finished_logged = False
+        self._undone_logged = 0  #: entries of the snapshot's ``undone`` already in the log
         self.snapshot: Snapshot = self.runner.poll()
         self._log_start()
         self._caption()
@@ -118,6 +120,7 @@ class App:
         self.snapshot = self.runner.poll(budget if self.autoplay else None)
         for event in self.runner.take_events():
             self._on_merge(event)
+        self._log_undone()
         if self.snapshot.finished and not self._finished_logged:
             self._on_finished()
         if not self.autoplay or self.now - self._stats_at >= STATS_PERIOD_S:
@@ -216,6 +219,8 @@ class App:
             state=self.state_word(),
             merges=len(shot.merges),
             wrong=shot.wrong_merges,
+            guard=shot.guard,
+            undone=len(shot.undone),
             fps=self.fps,
             speed=speed,
             pairs=pairs,
@@ -250,6 +255,10 @@ class App:
                 render.draw_window(
                     target, (window[0] + start[0], window[1] + start[1]), shot.ws, tile, colour, at
                 )
+        for robot in shot.robots:
+            cell = robot.true_target()
+            if cell is not None and _inside(cell, shot.world.shape):
+                render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
         for robot in shot.robots:
             render.draw_robot(
                 target, robot.pos, tile, palette.robot_colour(robot.index), robot.heading, at
@@ -314,16 +323,24 @@ class App:
             elif entry.ghost is None and view.key == rec.robots[0] - 1:
                 render.draw_window(target, view.index_of(rec.window_a), shot.ws, tile, colour, at)
         if entry.ghost is None:
-            for index in view.members:
-                robot = shot.robots[index]
-                render.draw_robot(
-                    target,
-                    view.index_of(robot.frame_pos),
-                    tile,
-                    palette.robot_colour(index),
-                    robot.heading,
-                    at,
-                )
+            self._draw_panel_robots(target, view, tile, at, shot)
+
+    @staticmethod
+    def _draw_panel_robots(target, view: MapView, tile: int, at, shot: Snapshot) -> None:
+        """Target brackets first, then discs: a mark never hides a robot.
+
+        No line from robot to target: it would cut across walls and tile centres,
+        and the bracket's colour already says whose target it is.
+        """
+        robots = [shot.robots[index] for index in view.members]
+        for robot in robots:
+            cell = view.index_of(robot.aim) if robot.aim is not None else None
+            if cell is not None and _inside(cell, view.grid.shape):
+                render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
+        for robot in robots:
+            colour = palette.robot_colour(robot.index)
+            cell = view.index_of(robot.frame_pos)
+            render.draw_robot(target, cell, tile, colour, robot.heading, at)
 
     def _panel_title(self, target, cell: pygame.Rect, entry: Entry) -> None:
         x = cell.x + 4
@@ -348,11 +365,21 @@ class App:
     def _on_merge(self, event: MergeEvent) -> None:
         rec = event.record
         self.flashes.append(Flash(event, self.now + FLASH_S))
-        a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
-        b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+        a, b = _members_text(rec)
         verdict = "correct" if rec.correct else "WRONG"
         colour = palette.TEXT if rec.correct else palette.MATCH_WRONG
         self.add_log(f"step {rec.step}: {a} + {b} at {rec.percent:.0f}%, {verdict}", colour)
+
+    def _log_undone(self) -> None:
+        """One line per merge the guard undid since the last look, in the "wrong" colour."""
+        shot = self.snapshot
+        for index, step in shot.undone[self._undone_logged :]:
+            rec = shot.merges[index]
+            a, b = _members_text(rec)
+            self.add_log(
+                f"step {step}: merge of {a} + {b} (step {rec.step}) undone", palette.MATCH_WRONG
+            )
+        self._undone_logged = len(shot.undone)
 
     def _on_finished(self) -> None:
         self._finished_logged = True
@@ -431,6 +458,7 @@ class App:
         self.painters.clear()
         self._credit = 0.0
         self._finished_logged = False
+        self._undone_logged = 0
         self.place_next = 0 if config.starts is None else self.place_next
         self.panel.show(config)
         self._log_start()
@@ -516,6 +544,18 @@ class App:
         self.runner.close()
         if isinstance(self.stats, ThreadedStats):
             self.stats.close()
+
+
+def _members_text(rec: MergeRecord) -> tuple[str, str]:
+    """The robots of both sides of a merge, as the log names them ("1,5" and "4")."""
+    a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
+    b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+    return a, b
+
+
+def _inside(cell: tuple[int, int], shape: tuple[int, int]) -> bool:
+    """Whether an array cell lies in a grid of ``shape`` (marks outside would spill over)."""
+    return 0 <= cell[0] < shape[0] and 0 <= cell[1] < shape[1]
 
 
 # -- modes ----------------------------------------------------------------------

@@ -74,6 +74,8 @@ class Status:
     pairs: list[tuple[str, float | None]]  #: ("1-2", percent), best first
     ap: float
     title: str
+    guard: bool = False  #: the merge guard is on
+    undone: int = 0  #: merges the guard undid
 
 
 _STATE_COLOUR = {"running": palette.RUNNING, "paused": palette.PAUSED, "finished": palette.FINISHED}
@@ -87,6 +89,7 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         (s.state, _STATE_COLOUR.get(s.state, palette.TEXT)),
         (f"merges {s.merges}", palette.TEXT),
         (f"wrong {s.wrong}", palette.MATCH_WRONG if s.wrong else palette.TEXT),
+        *_guard_parts(s),
         (f"speed {s.speed}", palette.TEXT),
         (f"{s.fps:.0f} fps" if s.fps > 0 else "", palette.TEXT_DIM),
         (s.title, palette.TEXT_DIM),
@@ -104,6 +107,16 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         SMALL,
         palette.TEXT_DIM,
     )
+
+
+def _guard_parts(s: Status) -> list[tuple[str, tuple]]:
+    """The guard's state and undone count: without the guard no merge is ever undone."""
+    if not s.guard:
+        return []
+    return [
+        ("guard on", palette.TEXT_DIM),
+        (f"undone {s.undone}", palette.MATCH_WRONG if s.undone else palette.TEXT),
+    ]
 
 
 def _pairs_text(pairs: list[tuple[str, float | None]]) -> str:
@@ -131,7 +144,11 @@ LEGEND = (
 
 
 def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: int) -> int:
-    """Draw the colour legend from the top of ``rect``; returns the y below it."""
+    """Draw the colour legend from the top of ``rect``; returns the y below it.
+
+    The marks share two lines, so the log below keeps its room in small windows;
+    the merge guard's state is in the status bar, beside what it undid.
+    """
     y = rect.y
     text.draw(target, "legend", (rect.x, y), SMALL, palette.TEXT_DIM)
     y += 16
@@ -141,8 +158,8 @@ def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: i
         target.fill(colour, chip)
         text.draw(target, label, (rect.x + 20, y), SMALL)
         y += 16
-    text.draw(target, "robots: disc = position, nose = heading,", (rect.x, y), SMALL)
-    text.draw(target, "line = trail, X = start of the map's frame", (rect.x, y + 14), SMALL)
+    text.draw(target, "robots: disc, nose = heading, line = trail,", (rect.x, y), SMALL)
+    text.draw(target, "X = start of the frame, corners = target", (rect.x, y + 14), SMALL)
     y += 32
     x = rect.x
     for k in range(robots):

@@ -214,6 +214,33 @@ def draw_start(
         pygame.draw.line(surface, colour, a, b, width)
 
 
+def draw_target(
+    surface: pygame.Surface, cell: tuple[int, int], tile: int, colour, offset=(0, 0)
+) -> None:
+    """Corner brackets in the robot's colour on the tile it heads for.
+
+    Brackets, not a full outline: they read as "aim" rather than as a matched
+    window, and they keep to the tile's corners, so the disc of a robot that
+    stands on its target leaves them visible (and tests read them there).
+    """
+    x, y = cell[1] * tile + offset[0], cell[0] * tile + offset[1]
+    if tile < 8:
+        pygame.draw.rect(surface, colour, (x, y, tile, tile), 1)
+        return
+    width = max(2, tile // 8)
+    arm = max(width + 2, tile // 3)
+    near, far_x, far_y = (x + 1, y + 1), x + tile - 1 - width, y + tile - 1 - width
+    arms = []
+    for cx, cy in (near, (far_x, near[1]), (near[0], far_y), (far_x, far_y)):
+        ax = cx if cx == near[0] else cx + width - arm  # arms run inward from the corner
+        ay = cy if cy == near[1] else cy + width - arm
+        arms += [pygame.Rect(ax, cy, arm, width), pygame.Rect(cx, ay, width, arm)]
+    for rect in arms:  # all outlines first, so no outline cuts into another arm
+        surface.fill(palette.OUTLINE, rect.inflate(2, 2))
+    for rect in arms:
+        surface.fill(colour, rect)
+
+
 def draw_window(
     surface: pygame.Surface, top_left: tuple[int, int], ws: int, tile: int, colour, offset=(0, 0)
 ) -> None:

@@ -51,10 +51,34 @@ class RobotView:
     #: the core's append-only list of true cells visited; only ``trail[:trail_len]`` is this step's
     trail: list[tuple[int, int]]
     trail_len: int
+    #: the yellow field it heads for, in its group's frame (like ``frame_pos``); None: none
+    target: tuple[int, int] | None = None
 
     def path(self) -> list[tuple[int, int]]:
         """The true cells visited up to this snapshot, in order."""
         return self.trail[: self.trail_len]
+
+    @property
+    def aim(self) -> tuple[int, int] | None:
+        """The target, unless the robot already stands on it.
+
+        The core plans before it moves, so a robot that stepped onto the yellow
+        field it chose stands on its target until it plans again: marking that
+        would only repeat where the robot is.
+        """
+        return None if self.target == self.frame_pos else self.target
+
+    def true_target(self) -> tuple[int, int] | None:
+        """The true cell the robot heads for (its ``aim``), placed relative to where it stands.
+
+        Relative to the robot rather than to the group key's start, so that after
+        a wrong merge the mark still shows where this robot will really go; for a
+        correct map both placements are the same cell.
+        """
+        aim = self.aim
+        if aim is None:
+            return None
+        return self.pos[0] + aim[0] - self.frame_pos[0], self.pos[1] + aim[1] - self.frame_pos[1]
 
 
 @dataclass(frozen=True)
@@ -79,6 +103,9 @@ class Snapshot:
     events: tuple[MergeEvent, ...]  #: merges of the last step, with their before-maps
     ws: int
     ap: float
+    guard: bool = False  #: the merge guard is on: contradicted merges are undone
+    #: (index into ``merges``, step) of every merge undone so far, oldest first
+    undone: tuple[tuple[int, int], ...] = ()
 
     @property
     def wrong_merges(self) -> int:
@@ -118,6 +145,8 @@ class Snapshotter:
             events=events,
             ws=sim.config.ws,
             ap=sim.config.ap,
+            guard=sim.guard,
+            undone=tuple(sim.undone),
         )
 
     def _view(self, local: LocalMap, members: tuple[int, ...]) -> MapView:
@@ -130,7 +159,9 @@ class Snapshotter:
 
     @staticmethod
     def _robot(r) -> RobotView:
-        return RobotView(r.index, r.start, r.pos, r.frame_pos, r.heading, r.trail, len(r.trail))
+        return RobotView(
+            r.index, r.start, r.pos, r.frame_pos, r.heading, r.trail, len(r.trail), r.target
+        )
 
     def _event(self, record: MergeRecord) -> MergeEvent:
         a = self._before.get(record.robots[0] - 1)
