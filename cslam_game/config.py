@@ -38,6 +38,10 @@ class SimConfig:
     landmarks: str = "thesis"
     #: safety cap on steps; None: 50 x free cells + 100 (far above any real run)
     max_steps: int | None = None
+    #: accept only unambiguous, well-supported merges, and undo merges later contradicted
+    merge_guard: bool = False
+    #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS²
+    guard_overlap: float = 0.5
     #: start headings: ``north`` (thesis: every robot faces north) or ``random`` (seeded; each
     #: robot maps in its own turned frame and matching tries all four rotations)
     headings: str = "north"
@@ -51,6 +55,10 @@ class SimConfig:
         _check_int("robots", self.robots, low=1)
         _check_int("ws", self.ws, low=2)
         _check_int("seed", self.seed, low=0)
+        if not isinstance(self.merge_guard, bool):
+            raise ConfigError(f"merge_guard must be True or False, got {self.merge_guard!r}")
+        if not isinstance(self.guard_overlap, numbers.Real) or not 0 <= self.guard_overlap:
+            raise ConfigError(f"guard_overlap must be a number >= 0, got {self.guard_overlap!r}")
         if self.max_steps is not None:
             _check_int("max_steps", self.max_steps, low=0)
         if not isinstance(self.ap, numbers.Real) or isinstance(self.ap, bool):
@@ -122,6 +130,10 @@ def _check_comm(config: SimConfig) -> None:
     if not (0 <= float(loss) <= 1):  # NaN fails too
         raise ConfigError(f"comm_loss must be a probability from 0 to 1, got {loss}")
     object.__setattr__(config, "comm_loss", float(loss))
+    if config.headings == "random" and config.merge_guard:
+        raise ConfigError(
+            "merge_guard works with headings 'north' only (its merge tree has no turns)"
+        )
 
 
 def _check_int(name: str, value: object, low: int) -> None:

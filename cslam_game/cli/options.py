@@ -54,7 +54,9 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         "--strategy",
         default=DEFAULTS.strategy,
         choices=planning.STRATEGIES,
-        help=f"exploration strategy (default {DEFAULTS.strategy})",
+        help="exploration strategy: thesis (each robot to its nearest yellow field, prefer "
+        "left), coordinated (merged robots split the yellow fields), oracle (relative "
+        f"poses known from the start: a best-case reference) (default {DEFAULTS.strategy})",
     )
     g.add_argument(
         "--landmarks",
@@ -69,6 +71,7 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="safety cap on steps (default 50 x free cells + 100)",
     )
+    add_guard_option(g)
     add_issue6_options(g)
 
 
@@ -115,6 +118,23 @@ def comm_range(text: str) -> int | None:
         ) from None
 
 
+def add_guard_option(g) -> None:
+    g.add_argument(
+        "--merge-guard",
+        action="store_true",
+        help="accept only unambiguous, well-supported merges and undo merges that the "
+        "robots' own observations later contradict (default off: the thesis)",
+    )
+    g.add_argument(
+        "--guard-overlap",
+        type=float,
+        default=SimConfig.guard_overlap,
+        metavar="X",
+        help="with --merge-guard: agreeing cells the whole overlap must hold, in multiples "
+        f"of WS² (default {SimConfig.guard_overlap:g})",
+    )
+
+
 def config_from_args(args: argparse.Namespace) -> SimConfig:
     """Build the run's ``SimConfig``; bad values raise ConfigError (exit 2 in the CLI)."""
     starts = parse_starts(args.starts) if args.starts else None
@@ -128,6 +148,8 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
         strategy=args.strategy,
         landmarks=args.landmarks,
         max_steps=args.max_steps,
+        merge_guard=args.merge_guard,
+        guard_overlap=args.guard_overlap,
         headings=args.headings,
         comm_range=args.comm_range,
         comm_loss=args.comm_loss,

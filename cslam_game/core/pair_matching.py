@@ -17,12 +17,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .local_map import WALL, LocalMap
-from .matching import Match, Windows, _box_sums, best_match
+from .matching import Match, Windows, best_match, box_sums
 
 #: (window x window x cell) comparisons per block
 BLOCK = 1 << 22
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
-INCREMENTAL_MIN = 20_000
+INCREMENTAL_MIN = 2_000
 #: more window pairs above AP than this (low AP on large maps): stop keeping the list
 MAX_KEPT = 200_000
 #: a first full listing costlier than this many comparisons falls back to the full matcher
@@ -62,6 +62,14 @@ class PairMatcher:
                 a.uid, b.uid, len(a.log), len(b.log), a.frame_bounds(), b.frame_bounds(), above
             )
         return self._best(above, a, b)
+
+    def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
+        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing)."""
+        seen = self._checked
+        if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
+            if (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log)):
+                return seen.above
+        return _frames(pairs_reaching(wa.cells, wb.cells, self.need), wa, wb, a, b)
 
     def _update(self, a, b, wa, wb) -> np.ndarray | None:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
@@ -112,7 +120,7 @@ def dirty_mask(
     if cursor < len(local.log):
         cells = np.array(local.log[cursor:], dtype=np.intp)
         changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
-    touched = _box_sums(changed[None], ws)[0] > 0
+    touched = box_sums(changed, ws) > 0
     dirty = touched[windows.rows, windows.cols]
     _DIRTY[key] = (windows, dirty)  # the windows are kept alive, so their id is not reused
     return dirty

@@ -21,6 +21,8 @@ from ..config import SimConfig
 from .comm import Radio
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
+from .groups import Group, compose, member_offsets, members_of
+from .guard import choose
 from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
@@ -31,7 +33,7 @@ from .planning import plan_thesis_target
 from .result import MergeRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turned_map
 from .sensing import sense
-from .turn_matching import TurnMatcher
+from .turn_matching import TurnMatch, TurnMatcher
 from .world import WorldMap
 
 
@@ -47,6 +49,9 @@ class Robot:
     trail: list[tuple[int, int]] = field(default_factory=list)
     #: the yellow field it heads for, in its group's frame (None: nothing to explore)
     target: tuple[int, int] | None = None
+    #: with the merge guard: the robot's own observations, in its own frame, and its pose there
+    own: LocalMap | None = None
+    own_pos: tuple[int, int] = (0, 0)
     #: simulator's truth only: the true direction of the frame's north, in quarter turns
     #: clockwise (0 with the thesis's north headings); ``heading`` is in the group's frame
     turn: int = 0
@@ -54,18 +59,6 @@ class Robot:
     @property
     def true_heading(self) -> Heading:
         return Heading((self.heading + self.turn) % 4)
-
-
-@dataclass
-class Group:
-    """Robots sharing one map; the frame is that of the lowest-numbered member (``key``)."""
-
-    members: list[int]
-    map: LocalMap
-
-    @property
-    def key(self) -> int:
-        return self.members[0]
 
 
 class Simulation:
@@ -87,6 +80,13 @@ class Simulation:
                 robot.frame_pos = (robot.start[0] - starts[0][0], robot.start[1] - starts[0][1])
         else:
             self.groups = [Group([r.index], LocalMap.initial()) for r in self.robots]
+        self.guard = config.merge_guard and config.strategy != "oracle"
+        if self.guard:
+            for robot, group in zip(self.robots, self.groups):
+                robot.own, group.tree = LocalMap.initial(), robot.index
+        self.guarded_out = 0
+        #: (merge index, step) of every merge undone after its inconsistency showed
+        self.undone: list[tuple[int, int]] = []
         self.step_count = 0
         self.finished = False
         self.explored = False
@@ -161,14 +161,35 @@ class Simulation:
             return
         robot.pos = target
         robot.frame_pos = (robot.frame_pos[0] + dr, robot.frame_pos[1] + dc)
+        robot.own_pos = (robot.own_pos[0] + dr, robot.own_pos[1] + dc)
         robot.heading = move
         robot.trail.append(target)
 
     def _sense(self, robot: Robot) -> None:
-        local = self.group_of(robot.index).map
-        self.inconsistencies += sense(
-            self.world, robot.pos, local, robot.frame_pos, self.values, robot.turn
-        )
+        group = self.group_of(robot.index)
+        if robot.own is not None:
+            sense(self.world, robot.pos, robot.own, robot.own_pos, self.values)
+        found = sense(self.world, robot.pos, group.map, robot.frame_pos, self.values, robot.turn)
+        self.inconsistencies += found
+        if found and group.tree is not None:
+            self._repair(group)
+
+    def _repair(self, group: Group) -> None:
+        """Undo the merges that the robots' own observations now contradict."""
+        own = [robot.own for robot in self.robots]
+        rebuilt, tree, split, undone = compose(group.tree, own)
+        self.undone += [(index, self.step_count) for index in undone]
+        self.groups.remove(group)
+        parts = [Group(members_of(tree), rebuilt, tree)]
+        for piece in split:
+            local, piece_tree, _, _ = compose(piece, own)
+            parts.append(Group(members_of(piece_tree), local, piece_tree))
+        for part in parts:
+            for index, (dr, dc) in member_offsets(part.tree).items():
+                robot = self.robots[index]
+                robot.frame_pos = (robot.own_pos[0] + dr, robot.own_pos[1] + dc)
+                robot.target = None
+        self.groups = sorted(self.groups + parts, key=lambda g: g.key)
 
     def _communicate(self) -> None:
         """Who can exchange maps this step (``core/comm.py``); unlimited by default (thesis)."""
@@ -205,6 +226,28 @@ class Simulation:
                     merged = True
                     break
 
+    def _proposal(self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None):
+        """(frame offset, agreeing cells, window A, window B) to merge at, or None.
+
+        ``b_map``: B's map turned as the match found it (issue 6); B's map by default.
+        """
+        b_map = gb.map if b_map is None else b_map
+        if not self.guard:
+            offset = frame_offset(ga.map, b_map, match.shift)
+            return (
+                offset,
+                match.agree,
+                _frame_of(ga.map, match.a_window),
+                _frame_of(b_map, match.b_window),
+            )
+        windows = (self._windows(ga.map), self._windows(gb.map))
+        pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
+        verdict = choose(ga.map, gb.map, self.config.ws, pairs, self.config.guard_overlap)
+        self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
+        if verdict.offset is None:
+            return None
+        return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
+
     def unmerged_pairs(self) -> list[tuple[Group, Group]]:
         gs = self.groups
         return [(gs[i], gs[j]) for i in range(len(gs)) for j in range(i + 1, len(gs))]
@@ -237,10 +280,28 @@ class Simulation:
             self._window_cache[local.uid] = cached
         return cached[1]
 
-    def _try_merge(self, ga: Group, gb: Group, match: Match) -> bool:
-        turn, b_map = match.turn, match.b_turned
-        match = match.match
-        offset = frame_offset(ga.map, b_map, match.shift)
+    def _try_merge(self, ga: Group, gb: Group, match: TurnMatch) -> bool:
+        proposal = self._proposal(ga, gb, match.match, match.b_turned)
+        return proposal is not None and self.merge_groups(ga, gb, *proposal, turn=match.turn)
+
+    def merge_groups(
+        self,
+        ga: Group,
+        gb: Group,
+        offset,
+        agree: int,
+        window_a=(0, 0),
+        window_b=(0, 0),
+        turn: int = 0,
+    ) -> bool:
+        """Merge B, turned clockwise ``turn`` times, into A at a frame offset unless the
+        overlap conflicts; record it.
+
+        Public so tests can force a (wrong) merge; the step loop calls it with the
+        matcher's (or the guard's) choice.
+        """
+        offset = (int(offset[0]), int(offset[1]))
+        b_map = self._turn_cache.get(gb.map, self._windows(gb.map), turn)[0]
         refusal = (ga.map.uid, gb.map.uid, turn, offset)
         if self._refused.get(refusal) == self.inconsistencies:  # see _setup_issue6
             self.refused_merges += 1
@@ -251,13 +312,11 @@ class Simulation:
             self._refused[refusal] = self.inconsistencies
             return False
         true_offset, true_turn = self.true_alignment(ga, gb)
-        window_a = _frame_of(ga.map, match.a_window)
-        window_b = _frame_of(b_map, match.b_window)
         self.merges.append(
             MergeRecord(
                 step=self.step_count,
                 robots=(ga.key + 1, gb.key + 1),
-                percent=match.percent,
+                percent=100.0 * agree / self.config.ws**2,
                 offset=offset,
                 correct=offset == true_offset and turn == true_turn,
                 members=(
@@ -280,6 +339,8 @@ class Simulation:
                 robot.target = (robot.target[0] + offset[0], robot.target[1] + offset[1])
         ga.members = sorted(ga.members + gb.members)
         ga.map = joined
+        if ga.tree is not None:
+            ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1)
         self.groups.remove(gb)
         return True
 
@@ -328,6 +389,9 @@ class Simulation:
             match_s=self.match_s,
             starts=tuple(r.start for r in self.robots),
             refused_merges=self.refused_merges,
+            merge_guard=self.guard,
+            guarded_out=self.guarded_out,
+            undone_merges=len(self.undone),
         )
 
     def map_accuracy(self, group: Group) -> float:

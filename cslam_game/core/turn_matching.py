@@ -48,3 +48,7 @@ class TurnMatcher:
             if found is not None and (best is None or found.agree > best.match.agree):
                 best = TurnMatch(found, k, b_k)
         return best
+
+    def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows):
+        """The merge guard's list of window pairs reaching AP (north headings only: turn 0)."""
+        return self._pairs[0].pairs_above(a, b, wa, wb)

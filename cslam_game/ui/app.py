@@ -17,6 +17,7 @@ from pathlib import Path
 import pygame
 
 from ..config import SimConfig
+from ..core.result import MergeRecord
 from ..core.simulation import Simulation
 from ..errors import CslamError
 from . import controls, hud, layout, palette, render
@@ -32,6 +33,8 @@ FLASH_S = 2.5  #: how long a merge's matched windows stay highlighted
 BANNER_S = 6.0
 FRAME_BUDGET_S = 0.012  #: stepping time per frame when stepping in the caller
 LOG_LINES = 200
+#: the status bar's best-match percentages are refreshed at most this often (they are costly)
+STATS_PERIOD_S = 0.25
 
 
 @dataclass
@@ -98,7 +101,9 @@ class App:
         self.last_screenshot: Path | None = None
         self.screenshot_dir = Path(".")
         self._credit = 0.0
+        self._stats_at = -1.0
         self._finished_logged = False
+        self._undone_logged = 0  #: entries of the snapshot's ``undone`` already in the log
         self.snapshot: Snapshot = self.runner.poll()
         self._log_start()
         self._caption()
@@ -106,7 +111,7 @@ class App:
     # -- the frame ----------------------------------------------------------------
 
     def update(self, dt: float) -> None:
-        """Advance time by ``dt`` seconds: ask for steps at the chosen speed and take the results."""
+        """Advance ``dt`` seconds: ask for steps at the chosen speed, take the results."""
         self.now += dt
         self._ask_for_steps(dt)
         budget = (
@@ -115,9 +120,12 @@ class App:
         self.snapshot = self.runner.poll(budget if self.autoplay else None)
         for event in self.runner.take_events():
             self._on_merge(event)
+        self._log_undone()
         if self.snapshot.finished and not self._finished_logged:
             self._on_finished()
-        self.stats.refresh(self.snapshot, None if not self.autoplay else 0.004)
+        if not self.autoplay or self.now - self._stats_at >= STATS_PERIOD_S:
+            self._stats_at = self.now
+            self.stats.refresh(self.snapshot, None if not self.autoplay else 0.004)
         self.flashes = [f for f in self.flashes if f.until > self.now]
         if self.banner and self.banner.until <= self.now:
             self.banner = None
@@ -144,8 +152,7 @@ class App:
 
     @property
     def layout(self) -> layout.Layout:
-        lay = layout.compute(self.screen.get_size())
-        return lay
+        return layout.compute(self.screen.get_size())
 
     def draw(self, target: pygame.Surface | None = None) -> pygame.Surface:
         """Draw the whole window (onto the screen unless ``target`` is given)."""
@@ -155,16 +162,17 @@ class App:
         shot = self.snapshot
         self._draw_true_map(target, lay.true_map, shot)
         self._draw_panels(target, lay.panels, shot)
-        legend = lay.legend.move(0, self.panel.bottom - lay.legend.y)
+        side = lay.sidebar.inflate(-2 * layout.GAP, 0)
+        legend = pygame.Rect(side.x, self.panel.bottom, side.width, 0)
         below = hud.draw_legend(target, legend, self.text, len(shot.robots))
-        log_rect = pygame.Rect(lay.log.x, below + 6, lay.log.width, lay.status.y - below - 12)
+        log_rect = pygame.Rect(side.x, below + 6, side.width, lay.status.y - below - 12)
         hud.draw_log(target, log_rect, self.text, self.log)
         hud.draw_status(target, lay.status, self.text, self.status())
         self.manager.draw_ui(target)
         if self.banner:
             hud.draw_banner(
                 target,
-                pygame.Rect(layout.SIDEBAR_W, 0, lay.size[0] - layout.SIDEBAR_W, 28),
+                pygame.Rect(layout.SIDEBAR_W, 0, lay.size[0] - layout.SIDEBAR_W, lay.status.y),
                 self.text,
                 self.banner.message,
                 self.banner.error,
@@ -174,6 +182,17 @@ class App:
         if self.help:
             hud.draw_help(target, self.text, controls.help_rows())
         return target
+
+    def overlays_shown(self) -> bool:
+        """Something drawn over several regions (help, hint, banner) or a text field is active."""
+        return self.help or self.show_hint or self.banner is not None or self.typing()
+
+    def live_rects(self) -> list[pygame.Rect]:
+        """The regions that change while a run plays: maps, status bar, legend and log."""
+        lay = self.layout
+        below = self.panel.bottom
+        side = pygame.Rect(0, below, layout.SIDEBAR_W, lay.status.y - below)
+        return [lay.true_map, lay.panels, lay.status, side]
 
     @property
     def show_hint(self) -> bool:
@@ -200,11 +219,14 @@ class App:
             state=self.state_word(),
             merges=len(shot.merges),
             wrong=shot.wrong_merges,
+            guard=shot.guard,
+            undone=len(shot.undone),
             fps=self.fps,
             speed=speed,
             pairs=pairs,
             ap=shot.ap,
-            title=f"{shot.world.name} · {len(shot.robots)} robots · WS {shot.ws} · AP {shot.ap:g} · seed {self.config.seed}",
+            title=f"{shot.world.name} · {len(shot.robots)} robots · WS {shot.ws} · "
+            f"AP {shot.ap:g} · seed {self.config.seed}",
         )
 
     # -- true map -------------------------------------------------------------------
@@ -233,6 +255,10 @@ class App:
                 render.draw_window(
                     target, (window[0] + start[0], window[1] + start[1]), shot.ws, tile, colour, at
                 )
+        for robot in shot.robots:
+            cell = robot.true_target()
+            if cell is not None and _inside(cell, shot.world.shape):
+                render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
         for robot in shot.robots:
             render.draw_robot(
                 target, robot.pos, tile, palette.robot_colour(robot.index), robot.heading, at
@@ -297,16 +323,24 @@ class App:
             elif entry.ghost is None and view.key == rec.robots[0] - 1:
                 render.draw_window(target, view.index_of(rec.window_a), shot.ws, tile, colour, at)
         if entry.ghost is None:
-            for index in view.members:
-                robot = shot.robots[index]
-                render.draw_robot(
-                    target,
-                    view.index_of(robot.frame_pos),
-                    tile,
-                    palette.robot_colour(index),
-                    robot.heading,
-                    at,
-                )
+            self._draw_panel_robots(target, view, tile, at, shot)
+
+    @staticmethod
+    def _draw_panel_robots(target, view: MapView, tile: int, at, shot: Snapshot) -> None:
+        """Target brackets first, then discs: a mark never hides a robot.
+
+        No line from robot to target: it would cut across walls and tile centres,
+        and the bracket's colour already says whose target it is.
+        """
+        robots = [shot.robots[index] for index in view.members]
+        for robot in robots:
+            cell = view.index_of(robot.aim) if robot.aim is not None else None
+            if cell is not None and _inside(cell, view.grid.shape):
+                render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
+        for robot in robots:
+            colour = palette.robot_colour(robot.index)
+            cell = view.index_of(robot.frame_pos)
+            render.draw_robot(target, cell, tile, colour, robot.heading, at)
 
     def _panel_title(self, target, cell: pygame.Rect, entry: Entry) -> None:
         x = cell.x + 4
@@ -315,12 +349,13 @@ class App:
             target.fill(palette.robot_colour(index), chip)
             x += 12
         names = ", ".join(str(m + 1) for m in entry.view.members)
+        plural = "s" if len(entry.view.members) > 1 else ""
         if entry.ghost:
             rec = entry.ghost.event.record
-            label = f"robot{'s' if len(entry.view.members) > 1 else ''} {names}: merged into {rec.robots[0]}"
+            label = f"robot{plural} {names}: merged into {rec.robots[0]}"
             colour = palette.TEXT_DIM
         else:
-            label = f"robot{'s' if len(entry.view.members) > 1 else ''} {names}"
+            label = f"robot{plural} {names}"
             colour = palette.TEXT
         label = self.text.clipped(label, hud.SMALL, cell.right - x - 4)
         self.text.draw(target, label, (x + 2, cell.y + 2), hud.SMALL, colour)
@@ -330,11 +365,21 @@ class App:
     def _on_merge(self, event: MergeEvent) -> None:
         rec = event.record
         self.flashes.append(Flash(event, self.now + FLASH_S))
-        a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
-        b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+        a, b = _members_text(rec)
         verdict = "correct" if rec.correct else "WRONG"
         colour = palette.TEXT if rec.correct else palette.MATCH_WRONG
-        self.add_log(f"step {rec.step}: {a} + {b} merged at {rec.percent:.0f}% ({verdict})", colour)
+        self.add_log(f"step {rec.step}: {a} + {b} at {rec.percent:.0f}%, {verdict}", colour)
+
+    def _log_undone(self) -> None:
+        """One line per merge the guard undid since the last look, in the "wrong" colour."""
+        shot = self.snapshot
+        for index, step in shot.undone[self._undone_logged :]:
+            rec = shot.merges[index]
+            a, b = _members_text(rec)
+            self.add_log(
+                f"step {step}: merge of {a} + {b} (step {rec.step}) undone", palette.MATCH_WRONG
+            )
+        self._undone_logged = len(shot.undone)
 
     def _on_finished(self) -> None:
         self._finished_logged = True
@@ -352,10 +397,8 @@ class App:
 
     def _log_start(self) -> None:
         c = self.config
-        self.add_log(
-            f"start: {self.snapshot.world.name}, {c.robots} robots, WS {c.ws}, AP {c.ap:g}, seed {c.seed}",
-            palette.TEXT_DIM,
-        )
+        line = f"start: {c.robots} robots, WS {c.ws}, AP {c.ap:g}, seed {c.seed}"
+        self.add_log(line, palette.TEXT_DIM)
 
     def show_banner(self, message: str, error: bool = True) -> None:
         self.banner = Banner(message, error, self.now + BANNER_S)
@@ -379,6 +422,12 @@ class App:
             and event.ui_element is self.panel.widgets.get("map")
         ):
             self._check_chosen_map()
+        leave = event.type == pygame_gui.UI_TEXT_ENTRY_FINISHED or (
+            event.type == pygame.KEYDOWN and event.key == pygame.K_ESCAPE and self.typing()
+        )
+        if leave:  # Enter or Esc in a text field hands the keyboard back to the game
+            self.panel.release_keyboard()
+            return
         controls.handle_event(self, event)
 
     def typing(self) -> bool:
@@ -409,6 +458,7 @@ class App:
         self.painters.clear()
         self._credit = 0.0
         self._finished_logged = False
+        self._undone_logged = 0
         self.place_next = 0 if config.starts is None else self.place_next
         self.panel.show(config)
         self._log_start()
@@ -475,7 +525,7 @@ class App:
         self.manager.set_window_resolution(self.screen.get_size())
 
     def click(self, pos: tuple[int, int]) -> None:
-        """While paused at step 0, a click on a free cell of the true map moves the next robot there."""
+        """Paused at step 0, a click on a free cell of the true map moves the next robot there."""
         rect, tile = self.true_map_geometry()
         if not rect.collidepoint(pos) or not self.show_hint:
             return
@@ -496,27 +546,58 @@ class App:
             self.stats.close()
 
 
+def _members_text(rec: MergeRecord) -> tuple[str, str]:
+    """The robots of both sides of a merge, as the log names them ("1,5" and "4")."""
+    a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
+    b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+    return a, b
+
+
+def _inside(cell: tuple[int, int], shape: tuple[int, int]) -> bool:
+    """Whether an array cell lies in a grid of ``shape`` (marks outside would spill over)."""
+    return 0 <= cell[0] < shape[0] and 0 <= cell[1] < shape[1]
+
+
 # -- modes ----------------------------------------------------------------------
 
 
 def run_window(config: SimConfig, size: tuple[int, int], fps_cap: int = 60) -> int:
     """The interactive window; returns when the user quits."""
     app = App(config, size, threaded=True)
-    clock = pygame.time.Clock()
     try:
-        while app.running:
-            dt = clock.tick(fps_cap) / 1000.0
-            for event in pygame.event.get():
-                app.handle_event(event)
-            app.fps = clock.get_fps()
-            app.update(min(dt, 0.25))
-            app.draw()
-            pygame.display.flip()
+        run_loop(app, fps_cap)
     finally:
         app.close()
         pygame.quit()
     return 0
 
+
+def run_loop(app: App, fps_cap: int, seconds: float | None = None, on_frame=None) -> int:
+    """Events, update, draw, flip until quit (or ``seconds`` pass); returns frames drawn."""
+    clock = pygame.time.Clock()
+    frames, elapsed, quiet = 0, 0.0, 0
+    while app.running and (seconds is None or elapsed < seconds):
+        dt = clock.tick(fps_cap) / 1000.0
+        elapsed += dt
+        events = pygame.event.get()
+        for event in events:
+            app.handle_event(event)
+        quiet = 0 if events else quiet + 1
+        app.fps = clock.get_fps()
+        app.update(min(dt, 0.25))
+        app.draw()
+        if quiet < QUIET_FRAMES or app.overlays_shown():
+            pygame.display.flip()  # widgets may be animating: send the whole window
+        else:
+            pygame.display.update(app.live_rects())
+        frames += 1
+        if on_frame is not None:
+            on_frame(app)
+    return frames
+
+
+#: after this many frames without input only the live regions are sent to the display
+QUIET_FRAMES = 30
 
 RECORD_DT = 0.25  #: seconds of game time per recorded step (how long highlights last in a GIF)
 
@@ -553,7 +634,8 @@ def run_headless(
             print(f"wrote {record} ({len(recorder.frames)} frames)")
         if not screenshot and not record:
             print(
-                f"step {app.snapshot.step}, {app.state_word()}; nothing saved (use --screenshot or --record)"
+                f"step {app.snapshot.step}, {app.state_word()}; "
+                "nothing saved (use --screenshot or --record)"
             )
     finally:
         app.close()

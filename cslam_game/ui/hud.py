@@ -45,15 +45,20 @@ class Text:
         return target.blit(self.render(text, size, colour), pos)
 
     def width(self, text: str, size: int = NORMAL) -> int:
-        return self.render(text, size).get_width()
+        return self.font(size).size(text)[0]
 
     def clipped(self, text: str, size: int, max_width: int) -> str:
-        """``text`` shortened with an ellipsis to fit ``max_width`` pixels."""
+        """``text`` shortened with an ellipsis to fit ``max_width`` pixels (measured, not drawn)."""
         if self.width(text, size) <= max_width:
             return text
-        while text and self.width(text + "…", size) > max_width:
-            text = text[:-1]
-        return text + "…"
+        low, high = 0, len(text)  # the longest prefix that fits, by bisection
+        while low < high:
+            mid = (low + high + 1) // 2
+            if self.width(text[:mid] + "…", size) <= max_width:
+                low = mid
+            else:
+                high = mid - 1
+        return text[:low] + "…"
 
 
 @dataclass
@@ -69,6 +74,8 @@ class Status:
     pairs: list[tuple[str, float | None]]  #: ("1-2", percent), best first
     ap: float
     title: str
+    guard: bool = False  #: the merge guard is on
+    undone: int = 0  #: merges the guard undid
 
 
 _STATE_COLOUR = {"running": palette.RUNNING, "paused": palette.PAUSED, "finished": palette.FINISHED}
@@ -82,6 +89,7 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         (s.state, _STATE_COLOUR.get(s.state, palette.TEXT)),
         (f"merges {s.merges}", palette.TEXT),
         (f"wrong {s.wrong}", palette.MATCH_WRONG if s.wrong else palette.TEXT),
+        *_guard_parts(s),
         (f"speed {s.speed}", palette.TEXT),
         (f"{s.fps:.0f} fps" if s.fps > 0 else "", palette.TEXT_DIM),
         (s.title, palette.TEXT_DIM),
@@ -101,10 +109,27 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
     )
 
 
+def _guard_parts(s: Status) -> list[tuple[str, tuple]]:
+    """The guard's state and undone count: without the guard no merge is ever undone."""
+    if not s.guard:
+        return []
+    return [
+        ("guard on", palette.TEXT_DIM),
+        (f"undone {s.undone}", palette.MATCH_WRONG if s.undone else palette.TEXT),
+    ]
+
+
 def _pairs_text(pairs: list[tuple[str, float | None]]) -> str:
+    """Known percentages best first, then how many pairs wait (maps below WS x WS, or computing)."""
     if not pairs:
         return "all robots share one map"
-    shown = [f"{name} {'…' if p is None else f'{p:.0f}%'}" for name, p in pairs]
+    shown = [f"{name} {p:.0f}%" for name, p in pairs if p is not None and p >= 0]
+    small = sum(p is not None and p < 0 for _, p in pairs)
+    pending = sum(p is None for _, p in pairs)
+    if small:
+        shown.append(f"{small} pair{'s' * (small > 1)} wait for WS x WS maps")
+    if pending:
+        shown.append(f"{pending} computing…")
     return "  ".join(shown)
 
 
@@ -119,7 +144,11 @@ LEGEND = (
 
 
 def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: int) -> int:
-    """Draw the colour legend from the top of ``rect``; returns the y below it."""
+    """Draw the colour legend from the top of ``rect``; returns the y below it.
+
+    The marks share two lines, so the log below keeps its room in small windows;
+    the merge guard's state is in the status bar, beside what it undid.
+    """
     y = rect.y
     text.draw(target, "legend", (rect.x, y), SMALL, palette.TEXT_DIM)
     y += 16
@@ -129,8 +158,8 @@ def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: i
         target.fill(colour, chip)
         text.draw(target, label, (rect.x + 20, y), SMALL)
         y += 16
-    text.draw(target, "robots: disc = position, nose = heading,", (rect.x, y), SMALL)
-    text.draw(target, "line = trail, X = start of the map's frame", (rect.x, y + 14), SMALL)
+    text.draw(target, "robots: disc, nose = heading, line = trail,", (rect.x, y), SMALL)
+    text.draw(target, "X = start of the frame, corners = target", (rect.x, y + 14), SMALL)
     y += 32
     x = rect.x
     for k in range(robots):
@@ -177,9 +206,9 @@ def draw_help(target: pygame.Surface, text: Text, rows: list[tuple[str, str]]) -
 def draw_banner(
     target: pygame.Surface, rect: pygame.Rect, text: Text, message: str, error: bool
 ) -> None:
-    """One line across the top of ``rect``: red for an error, blue for information."""
+    """One line across the bottom of ``rect``: red for an error, blue for information."""
     line = text.clipped(message, NORMAL, rect.width - 20)
-    bar = pygame.Rect(rect.x, rect.y, rect.width, 28)
+    bar = pygame.Rect(rect.x, rect.bottom - 28, rect.width, 28)
     target.fill(palette.BANNER_ERROR if error else palette.BANNER_INFO, bar)
     text.draw(target, line, (bar.x + 10, bar.y + 6), NORMAL)
 

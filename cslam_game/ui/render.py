@@ -25,19 +25,10 @@ MIN_SPRITE_TILE = 10
 _LOWEST = UNKNOWN  # codes run from UNKNOWN (-3) up; index = code - _LOWEST
 
 
-def use_portable_smoothscale() -> None:
-    """Same smoothscale result on every CPU (the SIMD backends round differently)."""
-    try:
-        pygame.transform.set_smoothscale_backend("GENERIC")
-    except (AttributeError, ValueError, pygame.error):  # pragma: no cover - old pygame
-        pass
-
-
 class TileCache:
     """Tile images by (code, size), and per size one array of all of them for fast painting."""
 
     def __init__(self, sprites: dict[int, pygame.Surface] | None = None):
-        use_portable_smoothscale()
         self.sprites = sprites if sprites is not None else load_sprites()
         self._tiles: dict[tuple[int, int], pygame.Surface] = {}
         self._atlas: dict[int, np.ndarray] = {}
@@ -59,7 +50,8 @@ class TileCache:
         sprite = self.sprites[code]
         if size == SPRITE_SIZE:
             return sprite.copy()
-        return pygame.transform.smoothscale(sprite, (size, size))
+        # nearest-neighbour: pixel-art digits stay crisp and every colour stays a palette colour
+        return pygame.transform.scale(sprite, (size, size))
 
     def atlas(self, size: int) -> np.ndarray:
         """(codes, size, size, 3) uint8: row-major pixels of every code's tile."""
@@ -220,6 +212,33 @@ def draw_start(
     ):
         pygame.draw.line(surface, palette.OUTLINE, a, b, width + 2)
         pygame.draw.line(surface, colour, a, b, width)
+
+
+def draw_target(
+    surface: pygame.Surface, cell: tuple[int, int], tile: int, colour, offset=(0, 0)
+) -> None:
+    """Corner brackets in the robot's colour on the tile it heads for.
+
+    Brackets, not a full outline: they read as "aim" rather than as a matched
+    window, and they keep to the tile's corners, so the disc of a robot that
+    stands on its target leaves them visible (and tests read them there).
+    """
+    x, y = cell[1] * tile + offset[0], cell[0] * tile + offset[1]
+    if tile < 8:
+        pygame.draw.rect(surface, colour, (x, y, tile, tile), 1)
+        return
+    width = max(2, tile // 8)
+    arm = max(width + 2, tile // 3)
+    near, far_x, far_y = (x + 1, y + 1), x + tile - 1 - width, y + tile - 1 - width
+    arms = []
+    for cx, cy in (near, (far_x, near[1]), (near[0], far_y), (far_x, far_y)):
+        ax = cx if cx == near[0] else cx + width - arm  # arms run inward from the corner
+        ay = cy if cy == near[1] else cy + width - arm
+        arms += [pygame.Rect(ax, cy, arm, width), pygame.Rect(cx, ay, width, arm)]
+    for rect in arms:  # all outlines first, so no outline cuts into another arm
+        surface.fill(palette.OUTLINE, rect.inflate(2, 2))
+    for rect in arms:
+        surface.fill(colour, rect)
 
 
 def draw_window(
