@@ -36,3 +36,30 @@ def test_many_robots_on_a_large_maze_label_every_merge_by_the_truth(headings):
         right = turn_pos(tuple(gap.tolist()), -turns[a.index]) == m.offset
         turn = 0 if m.rotation is None else m.rotation
         assert m.correct == (right and turn == (turns[b.index] - turns[a.index]) % 4)
+
+
+@pytest.mark.parametrize("share", [0.0, 1.0])  # 0: always the one-hot product; 1: gather cells
+def test_bounded_matcher_equals_reference_at_every_ap(share, monkeypatch):
+    from cslam_game.core import matching
+    from cslam_game.core.matching import best_match, candidate_windows, pairs_at_least
+    from tests.reference import reference_best_match
+
+    monkeypatch.setattr(matching, "GATHER_SHARE", share)
+    rng = np.random.default_rng(7)
+    codes = [-3, -2, -1, 0, 1, 2, 5]
+    for _ in range(150):
+        a = rng.choice(codes, size=rng.integers(3, 9, 2)).astype(np.int8)
+        b = rng.choice(codes, size=rng.integers(3, 9, 2)).astype(np.int8)
+        b[:3, :3] = a[:3, :3]
+        ws = int(rng.integers(2, 4))
+        need = int(rng.integers(1, ws * ws + 1))
+        ref = reference_best_match(a.tolist(), b.tolist(), ws)
+        got = best_match(a, b, ws, need)
+        want = ref if ref is not None and ref[0] >= need else None
+        assert (None if got is None else (got.agree, got.a_window, got.b_window)) == want
+        wa, wb = candidate_windows(a, ws, need), candidate_windows(b, ws, need)
+        i, j, agree = pairs_at_least(wa, None, wb, None, need, block=64)
+        dense = ((wa.cells[:, None] == wb.cells[None]) & (wa.cells[:, None] >= -1)).sum(2)
+        di, dj = np.nonzero(dense >= need)
+        assert np.array_equal(i, di) and np.array_equal(j, dj)
+        assert np.array_equal(agree, dense[di, dj])

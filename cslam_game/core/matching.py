@@ -97,6 +97,19 @@ class Windows:
             got = self._onehot["channels"] = int(self.cells.max(initial=0)) + 2
         return got
 
+    def coarse(self) -> np.ndarray:
+        """(n, 2 x ws²) float32: per cell 'is a wall' and 'is a landmark' (cached).
+
+        Two windows agree on a cell only if both are walls or both landmarks, so
+        the dot product of two coarse rows bounds their agreement from above.
+        """
+        got = self._onehot.get("coarse")
+        if got is None:
+            both = np.stack([self.cells == WALL, self.cells >= 0], axis=2)
+            got = both.reshape(len(self.cells), 2 * self.cells.shape[1]).astype(np.float32)
+            self._onehot["coarse"] = got
+        return got
+
 
 def onehot(cells: np.ndarray, channels: int) -> np.ndarray:
     """(n, ws²) codes -> (n, ws² x channels) float32: a 1 for each informative cell's code.
@@ -117,6 +130,47 @@ def agreement(x: Windows, y: Windows) -> np.ndarray:
     """(len(x), len(y)) agreeing cells of every window pair, as exact float32 integers."""
     channels = max(x.channels(), y.channels())
     return x.onehot(channels) @ y.onehot(channels).T
+
+
+#: exact scoring by gathering cells pays while fewer than this share of pairs pass the bound
+GATHER_SHARE = 0.15
+
+
+def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 22):
+    """Window pairs agreeing on at least ``need`` >= 1 cells: (i, j, agree), row-major.
+
+    ``ia``/``jb`` select subsets (None: all); i and j index the subsets. The wall /
+    landmark bound (``Windows.coarse``, 2 channels) discards most pairs cheaply;
+    the rest are scored exactly by comparing their cells (or, when many pass, by
+    the one-hot product), so the result is exact.
+    """
+    xc, yc = x.coarse(), y.coarse()
+    xs, ys = x.cells, y.cells
+    if ia is not None:
+        xc, xs = xc[ia], xs[ia]
+    if jb is not None:
+        yc, ys = yc[jb], ys[jb]
+    out_i, out_j, out_s = [np.zeros(0, np.intp)], [np.zeros(0, np.intp)], [np.zeros(0, np.intp)]
+    if len(xs) and len(ys):
+        step = max(1, block // (4 * len(ys)))
+        channels = max(x.channels(), y.channels())
+        for start in range(0, len(xs), step):
+            stop = min(start + step, len(xs))
+            i, j = np.nonzero(xc[start:stop] @ yc.T >= need)
+            if len(i) > GATHER_SHARE * (stop - start) * len(ys):
+                xo = onehot(xs[start:stop], channels)
+                scores = xo @ onehot(ys, channels).T
+                i, j = np.nonzero(scores >= need)
+                agree = scores[i, j].astype(np.intp)
+            else:
+                a = xs[start + i]
+                agree = ((a == ys[j]) & (a >= WALL)).sum(axis=1)
+                keep = agree >= need
+                i, j, agree = i[keep], j[keep], agree[keep]
+            out_i.append(i + start)
+            out_j.append(j)
+            out_s.append(agree.astype(np.intp))
+    return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_s)
 
 
 def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
@@ -163,6 +217,15 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
     """Compare candidate windows pairwise; the first best in (A, B) row-major order wins."""
     if len(wa.cells) == 0 or len(wb.cells) == 0:
         return None
+    need = max(wa.need, wb.need)
+    if need >= 1:  # only pairs reaching need can be returned: filter by the bound first
+        i, j, agree = pairs_at_least(wa, None, wb, None, need)
+        if len(agree) == 0:
+            return None
+        first = int(agree.argmax())  # pairs come in row-major order: the first best wins
+        ia, ib = int(i[first]), int(j[first])
+        a_window = (int(wa.rows[ia]), int(wa.cols[ia]))
+        return Match(int(agree[first]), wa.ws, a_window, (int(wb.rows[ib]), int(wb.cols[ib])))
     scores = agreement(wa, wb)
     flat = int(scores.argmax())
     ia, ib = divmod(flat, scores.shape[1])

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .local_map import WALL, LocalMap
-from .matching import Match, Windows, best_match, box_sums
+from .matching import Match, Windows, best_match, box_sums, pairs_at_least
 
 #: (window x window x cell) comparisons per block
 BLOCK = 1 << 22
@@ -145,19 +145,9 @@ def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
 
 
 def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
-    """``pairs_reaching`` on subsets of two window lists (None: all), scored by one-hot products."""
-    channels = max(wa.channels(), wb.channels())
-    x, y = wa.onehot(channels), wb.onehot(channels)
-    x = x if ia is None else x[ia]
-    y = y if jb is None else y[jb]
-    found = [np.zeros((0, 3), np.intp)]
-    if len(x) and len(y):
-        step = max(1, BLOCK // (4 * len(y)))
-        for start in range(0, len(x), step):
-            scores = x[start : start + step] @ y.T
-            i, j = np.nonzero(scores >= max(need, 1))
-            found.append(np.stack([i + start, j, scores[i, j].astype(np.intp)], axis=1))
-    return np.concatenate(found)
+    """``pairs_reaching`` on subsets of two window lists (None: all), bound first."""
+    i, j, agree = pairs_at_least(wa, ia, wb, jb, max(need, 1), BLOCK)
+    return np.stack([i, j, agree], axis=1)
 
 
 def _reindex(pairs: np.ndarray, ia: np.ndarray, jb: np.ndarray | None) -> np.ndarray:
