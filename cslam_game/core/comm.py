@@ -54,6 +54,7 @@ class Radio:
         self.rng = np.random.default_rng(seq)
         self._reach: np.ndarray | None = None
         self._lost: dict[tuple[int, int], bool] = {}
+        self._near: dict[tuple[int, int, int, int], bool] = {}
 
     def new_step(self, sim: Simulation) -> None:
         """Called once per step after sensing: robots' true cells are final for the step."""
@@ -61,12 +62,19 @@ class Radio:
             return
         self._reach = _in_range(sim)
         self._lost.clear()
+        self._near.clear()
 
     def exchange(self, ga: Group, gb: Group) -> bool:
         """Can the two groups exchange maps now (in range, and this step's exchange not lost)?"""
         if self.unlimited:
             return True
-        if self._reach is None or not self._reach[np.ix_(ga.members, gb.members)].any():
+        if self._reach is None:
+            return False
+        pair = (ga.key, len(ga.members), gb.key, len(gb.members))  # groups only grow in a step
+        near = self._near.get(pair)
+        if near is None:
+            near = self._near[pair] = bool(self._reach[ga.members][:, gb.members].any())
+        if not near:
             return False
         if self.loss <= 0:
             return True

@@ -28,7 +28,7 @@ NEVER = -128
 #: above this many (translation x cell) comparisons, prune translations by the FFT bound
 DENSE_LIMIT = 60_000
 #: above this many (window pair x cell) comparisons, match by translation instead
-PAIR_LIMIT = 2_000_000
+PAIR_LIMIT = 1 << 32
 #: translations gathered per batch when the FFT bound prunes (bounds memory)
 BATCH = 256
 #: translations probed first, to set the pruning floor

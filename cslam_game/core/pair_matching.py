@@ -26,7 +26,7 @@ INCREMENTAL_MIN = 2_000
 #: more window pairs above AP than this (low AP on large maps): stop keeping the list
 MAX_KEPT = 200_000
 #: a first full listing costlier than this many comparisons falls back to the full matcher
-MAX_FULL = 1 << 28
+MAX_FULL = 1 << 32
 
 
 @dataclass(frozen=True)
