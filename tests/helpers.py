@@ -57,3 +57,23 @@ def assert_map_matches_truth(local, anchor, w, table="thesis", complete=False):
     if complete:
         for r, c in w.free_list():
             assert local.get(r - anchor[0], c - anchor[1]) == truth_code(w, r, c, table)
+
+
+def force_wrong_merge(sim) -> None:
+    """Merge a two-robot simulation's groups at a wrong offset that does not conflict yet.
+
+    The 3x3 start maps overlap a little there, so only later sensing can show it wrong.
+    """
+    import numpy as np
+
+    from cslam_game.core.merging import merge
+
+    ga, gb = sim.groups
+    true = tuple(np.subtract(sim.robots[1].start, sim.robots[0].start).tolist())
+    wrong = next(
+        (r, c)
+        for r in range(-2, 3)
+        for c in range(-2, 3)
+        if (r, c) not in ((0, 0), true) and merge(ga.map, gb.map, (r, c)) is not None
+    )
+    assert sim.merge_groups(ga, gb, wrong, agree=0)

@@ -8,10 +8,9 @@ from cslam_game.core import guard
 from cslam_game.core.landmarks import table
 from cslam_game.core.local_map import YELLOW, LocalMap
 from cslam_game.core.matching import best_match, candidate_windows, required_agree
-from cslam_game.core.merging import merge
 from cslam_game.core.pair_matching import _frames, pairs_reaching
 from cslam_game.core.sensing import sense
-from tests.helpers import assert_map_matches_truth, world
+from tests.helpers import assert_map_matches_truth, force_wrong_merge, world
 from tests.test_simulation import SMALL
 
 PERIODIC = world("""
@@ -92,16 +91,7 @@ def test_guard_accepts_a_clear_match():
 def test_a_forced_wrong_merge_is_detected_and_undone():
     cfg = SimConfig(map="map1", robots=2, seed=3, merge_guard=True, ap=100)
     sim = Simulation(cfg)
-    ga, gb = sim.groups
-    true = tuple(np.subtract(sim.robots[1].start, sim.robots[0].start).tolist())
-    # a wrong offset whose overlap does not conflict yet: the 3x3 start maps overlap a little
-    wrong = next(
-        (r, c)
-        for r in range(-2, 3)
-        for c in range(-2, 3)
-        if (r, c) not in ((0, 0), true) and merge(ga.map, gb.map, (r, c)) is not None
-    )
-    assert sim.merge_groups(ga, gb, wrong, agree=0)
+    force_wrong_merge(sim)
     assert not sim.merges[0].correct and len(sim.groups) == 1
     while not sim.finished and not sim.undone:
         sim.step()

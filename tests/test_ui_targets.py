@@ -7,9 +7,9 @@ import pygame
 from golden import scenes
 
 from cslam_game.config import SimConfig
-from cslam_game.core.merging import merge
 from cslam_game.ui import palette, render
 from cslam_game.ui.layout import map_box
+from tests.helpers import force_wrong_merge
 
 
 def pixels(surface: pygame.Surface) -> np.ndarray:
@@ -96,19 +96,6 @@ def test_coordinated_targets_show_on_panels_and_true_map_in_each_robots_colour()
             assert corner(screen, rect.topleft, at, ttile) == colour, at
     finally:
         app.close()
-
-
-def force_wrong_merge(sim) -> None:
-    """As tests/test_cooperation.py does: a conflict-free wrong offset, merged at once."""
-    ga, gb = sim.groups
-    true = tuple(np.subtract(sim.robots[1].start, sim.robots[0].start).tolist())
-    wrong = next(
-        (r, c)
-        for r in range(-2, 3)
-        for c in range(-2, 3)
-        if (r, c) not in ((0, 0), true) and merge(ga.map, gb.map, (r, c)) is not None
-    )
-    assert sim.merge_groups(ga, gb, wrong, agree=0)
 
 
 def test_an_undone_merge_gives_exactly_one_log_line_and_shows_in_the_status():
