@@ -77,3 +77,15 @@ def force_wrong_merge(sim) -> None:
         if (r, c) not in ((0, 0), true) and merge(ga.map, gb.map, (r, c)) is not None
     )
     assert sim.merge_groups(ga, gb, wrong, agree=0)
+
+
+def turned_value(value: int, k: int, table: str = "thesis") -> int:
+    """A landmark value after the map turns clockwise k times, from the hand-written table."""
+    for mask in range(16):
+        if (mask if table == "mask16" else THESIS.get(mask, 0)) == value:
+            turned = 0
+            for bit in range(4):  # N -> E -> S -> W -> N
+                if mask & (1 << bit):
+                    turned |= 1 << ((bit + k) % 4)
+            return turned if table == "mask16" else THESIS.get(turned, 0)
+    raise ValueError(value)

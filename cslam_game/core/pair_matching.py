@@ -17,16 +17,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .local_map import WALL, LocalMap
-from .matching import Match, Windows, best_match, box_sums
+from .matching import Match, Windows, best_match, box_sums, pairs_at_least
 
 #: (window x window x cell) comparisons per block
 BLOCK = 1 << 22
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
 INCREMENTAL_MIN = 2_000
 #: more window pairs above AP than this (low AP on large maps): stop keeping the list
-MAX_KEPT = 20_000
+MAX_KEPT = 200_000
 #: a first full listing costlier than this many comparisons falls back to the full matcher
-MAX_FULL = 1 << 26
+MAX_FULL = 1 << 28
 
 
 @dataclass(frozen=True)
@@ -79,14 +79,14 @@ class PairMatcher:
         if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
             if len(wa.rows) * len(wb.rows) * self.ws**2 > MAX_FULL:
                 return None
-            return _frames(pairs_reaching(wa.cells, wb.cells, self.need), wa, wb, a, b)
+            return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
         dirty_a = dirty_mask(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
         dirty_b = dirty_mask(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
         kept = seen.above[_clean(seen.above, a, b, wa, wb, dirty_a, dirty_b)]
         ia, ib = np.flatnonzero(dirty_a), np.flatnonzero(~dirty_a)
         jb = np.flatnonzero(dirty_b)
-        dirty_vs_all = _reindex(pairs_reaching(wa.cells[ia], wb.cells, self.need), ia, None)
-        clean_vs_dirty = _reindex(pairs_reaching(wa.cells[ib], wb.cells[jb], self.need), ib, jb)
+        dirty_vs_all = _reindex(_reaching(wa, ia, wb, None, self.need), ia, None)
+        clean_vs_dirty = _reindex(_reaching(wa, ib, wb, jb, self.need), ib, jb)
         fresh = np.concatenate([dirty_vs_all, clean_vs_dirty])
         return np.concatenate([kept, _frames(fresh, wa, wb, a, b)])
 
@@ -107,6 +107,12 @@ def dirty_mask(
     """Per window of ``windows``: does it cover a cell changed since ``cursor``, or new extent?"""
     if len(windows.rows) == 0:
         return np.zeros(0, bool)
+    key = (id(windows), cursor, old_bounds)  # every pair compared last step asks the same
+    cached = _DIRTY.get(key)
+    if cached is not None and cached[0] is windows:
+        return cached[1]
+    if len(_DIRTY) > 4096:
+        _DIRTY.clear()
     o_r, o_c = local.origin
     top, left, bottom, right = old_bounds
     changed = np.ones(local.grid.shape, dtype=bool)
@@ -115,7 +121,13 @@ def dirty_mask(
         cells = np.array(local.log[cursor:], dtype=np.intp)
         changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
     touched = box_sums(changed, ws) > 0
-    return touched[windows.rows, windows.cols]
+    dirty = touched[windows.rows, windows.cols]
+    _DIRTY[key] = (windows, dirty)  # the windows are kept alive, so their id is not reused
+    return dirty
+
+
+#: dirty masks per (windows, log cursor, old bounds): shared by the pairs of one map
+_DIRTY: dict[tuple, tuple[Windows, np.ndarray]] = {}
 
 
 def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
@@ -130,6 +142,12 @@ def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
             i, j = np.nonzero(scores >= max(need, 1))
             found.append(np.stack([i + start, j, scores[i, j]], axis=1))
     return np.concatenate(found)
+
+
+def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
+    """``pairs_reaching`` on subsets of two window lists (None: all), bound first."""
+    i, j, agree = pairs_at_least(wa, ia, wb, jb, max(need, 1), BLOCK)
+    return np.stack([i, j, agree], axis=1)
 
 
 def _reindex(pairs: np.ndarray, ia: np.ndarray, jb: np.ndarray | None) -> np.ndarray:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import SimConfig
+from .comm import Radio
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_offsets, members_of
@@ -26,10 +27,13 @@ from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
+from .overlap import overlap_conflicts
 from .pair_matching import PairMatcher
 from .planning import plan_thesis_target
 from .result import MergeRecord, RunResult
+from .rotation import TurnCache, start_turns, turn_pos, turned_map
 from .sensing import sense
+from .turn_matching import TurnMatch, TurnMatcher
 from .world import WorldMap
 
 
@@ -48,6 +52,13 @@ class Robot:
     #: with the merge guard: the robot's own observations, in its own frame, and its pose there
     own: LocalMap | None = None
     own_pos: tuple[int, int] = (0, 0)
+    #: simulator's truth only: the true direction of the frame's north, in quarter turns
+    #: clockwise (0 with the thesis's north headings); ``heading`` is in the group's frame
+    turn: int = 0
+
+    @property
+    def true_heading(self) -> Heading:
+        return Heading((self.heading + self.turn) % 4)
 
 
 class Simulation:
@@ -87,9 +98,11 @@ class Simulation:
         self._match_cache: dict[tuple[int, int], tuple[tuple, Match | None]] = {}
         self._window_cache: dict[int, tuple[int, Windows]] = {}
         self._pair_matchers: dict[tuple[int, int], PairMatcher] = {}
+        self._setup_issue6()
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
+        self._communicate()
         self._match_and_merge()
         self._check_end()
         self.elapsed_s += time.perf_counter() - t0
@@ -141,8 +154,9 @@ class Simulation:
         """Move in the true world; a move into a true wall fails (sensing records the wall)."""
         if move is None:
             return
-        dr, dc = DIRECTIONS[move]
-        target = (robot.pos[0] + dr, robot.pos[1] + dc)
+        dr, dc = DIRECTIONS[move]  # in the frame; the world turns it by the robot's true turn
+        tr, tc = DIRECTIONS[(move + robot.turn) % 4]
+        target = (robot.pos[0] + tr, robot.pos[1] + tc)
         if not self.world.is_free(*target):
             return
         robot.pos = target
@@ -155,7 +169,7 @@ class Simulation:
         group = self.group_of(robot.index)
         if robot.own is not None:
             sense(self.world, robot.pos, robot.own, robot.own_pos, self.values)
-        found = sense(self.world, robot.pos, group.map, robot.frame_pos, self.values)
+        found = sense(self.world, robot.pos, group.map, robot.frame_pos, self.values, robot.turn)
         self.inconsistencies += found
         if found and group.tree is not None:
             self._repair(group)
@@ -178,7 +192,27 @@ class Simulation:
         self.groups = sorted(self.groups + parts, key=lambda g: g.key)
 
     def _communicate(self) -> None:
-        """Ideal communication (thesis assumption 5): every robot reaches every other."""
+        """Who can exchange maps this step (``core/comm.py``); unlimited by default (thesis)."""
+        self.radio.new_step(self)
+
+    def _setup_issue6(self) -> None:
+        """Start headings (turned frames), the radio and turned-map caches (issue 6)."""
+        turns = start_turns(self.config.headings, self.config.seed, len(self.robots))
+        for robot, turn in zip(self.robots, turns):
+            robot.turn = turn
+        for group in self.groups:  # one shared map from the start (oracle): the key's frame
+            key = self.robots[group.key]
+            for robot in (self.robots[i] for i in group.members):
+                robot.heading = Heading((robot.turn - key.turn) % 4)
+                robot.frame_pos = turn_pos(robot.frame_pos, -key.turn)
+                robot.turn = key.turn
+        self.turns = (0, 1, 2, 3) if self.config.headings == "random" else (0,)
+        self.radio = Radio(self)
+        self._turn_cache = TurnCache(self.config.landmarks)
+        #: alignments (map uids, turn, offset) whose merge conflicted, with the inconsistency
+        #: count then: maps only gain knowledge (unknown -> known, yellow -> landmark) unless
+        #: sensing overwrites a cell, so a conflict stays until the count changes
+        self._refused: dict[tuple, int] = {}
 
     # -- matching and merging ----------------------------------------------------
 
@@ -192,15 +226,19 @@ class Simulation:
                     merged = True
                     break
 
-    def _proposal(self, ga: Group, gb: Group, match: Match):
-        """(frame offset, agreeing cells, window A, window B) to merge at, or None."""
+    def _proposal(self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None):
+        """(frame offset, agreeing cells, window A, window B) to merge at, or None.
+
+        ``b_map``: B's map turned as the match found it (issue 6); B's map by default.
+        """
+        b_map = gb.map if b_map is None else b_map
         if not self.guard:
-            offset = frame_offset(ga.map, gb.map, match.shift)
+            offset = frame_offset(ga.map, b_map, match.shift)
             return (
                 offset,
                 match.agree,
                 _frame_of(ga.map, match.a_window),
-                _frame_of(gb.map, match.b_window),
+                _frame_of(b_map, match.b_window),
             )
         windows = (self._windows(ga.map), self._windows(gb.map))
         pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
@@ -216,6 +254,8 @@ class Simulation:
 
     def _match(self, ga: Group, gb: Group) -> Match | None:
         """The best window pair if it reaches AP, cached while neither map changes."""
+        if not self.radio.exchange(ga, gb):
+            return None
         key = (ga.key, gb.key)
         stamp = (ga.map.uid, ga.map.version, gb.map.uid, gb.map.version)
         cached = self._match_cache.get(key)
@@ -224,8 +264,10 @@ class Simulation:
         t0 = time.perf_counter()
         matcher = self._pair_matchers.get(key)
         if matcher is None:
-            matcher = self._pair_matchers[key] = PairMatcher(self.config.ws, self.need)
-        match = matcher.match(ga.map, gb.map, self._windows(ga.map), self._windows(gb.map))
+            matcher = self._pair_matchers[key] = TurnMatcher(self.config.ws, self.need, self.turns)
+        match = matcher.match(
+            ga.map, gb.map, self._windows(ga.map), self._windows(gb.map), self._turn_cache
+        )
         self.match_s += time.perf_counter() - t0
         self._match_cache[key] = (stamp, match)
         return match
@@ -238,45 +280,62 @@ class Simulation:
             self._window_cache[local.uid] = cached
         return cached[1]
 
-    def _try_merge(self, ga: Group, gb: Group, match: Match) -> bool:
-        proposal = self._proposal(ga, gb, match)
-        return proposal is not None and self.merge_groups(ga, gb, *proposal)
+    def _try_merge(self, ga: Group, gb: Group, match: TurnMatch) -> bool:
+        proposal = self._proposal(ga, gb, match.match, match.b_turned)
+        return proposal is not None and self.merge_groups(ga, gb, *proposal, turn=match.turn)
 
     def merge_groups(
-        self, ga: Group, gb: Group, offset, agree: int, window_a=(0, 0), window_b=(0, 0)
+        self,
+        ga: Group,
+        gb: Group,
+        offset,
+        agree: int,
+        window_a=(0, 0),
+        window_b=(0, 0),
+        turn: int = 0,
     ) -> bool:
-        """Merge B into A at a frame offset unless the overlap conflicts; record it.
+        """Merge B, turned clockwise ``turn`` times, into A at a frame offset unless the
+        overlap conflicts; record it.
 
         Public so tests can force a (wrong) merge; the step loop calls it with the
         matcher's (or the guard's) choice.
         """
         offset = (int(offset[0]), int(offset[1]))
-        joined = merge(ga.map, gb.map, offset)
-        if joined is None:
+        b_map = self._turn_cache.get(gb.map, self._windows(gb.map), turn)[0]
+        refusal = (ga.map.uid, gb.map.uid, turn, offset)
+        if self._refused.get(refusal) == self.inconsistencies:  # see _setup_issue6
             self.refused_merges += 1
             return False
-        true_offset = tuple(
-            np.subtract(self.robots[gb.key].start, self.robots[ga.key].start).tolist()
-        )
+        joined = None if overlap_conflicts(ga.map, b_map, offset) else merge(ga.map, b_map, offset)
+        if joined is None:
+            self.refused_merges += 1
+            self._refused[refusal] = self.inconsistencies
+            return False
+        true_offset, true_turn = self.true_alignment(ga, gb)
         self.merges.append(
             MergeRecord(
                 step=self.step_count,
                 robots=(ga.key + 1, gb.key + 1),
                 percent=100.0 * agree / self.config.ws**2,
                 offset=offset,
-                correct=offset == true_offset,
+                correct=offset == true_offset and turn == true_turn,
                 members=(
                     tuple(m + 1 for m in ga.members),
                     tuple(m + 1 for m in gb.members),
                 ),
                 window_a=window_a,
                 window_b=window_b,
+                rotation=turn if len(self.turns) > 1 else None,
             )
         )
         for index in gb.members:
             robot = self.robots[index]
+            robot.frame_pos = turn_pos(robot.frame_pos, turn)
             robot.frame_pos = (robot.frame_pos[0] + offset[0], robot.frame_pos[1] + offset[1])
+            robot.heading = Heading((robot.heading + turn) % 4)
+            robot.turn = (robot.turn - turn) % 4
             if robot.target is not None:
+                robot.target = turn_pos(robot.target, turn)
                 robot.target = (robot.target[0] + offset[0], robot.target[1] + offset[1])
         ga.members = sorted(ga.members + gb.members)
         ga.map = joined
@@ -284,6 +343,15 @@ class Simulation:
             ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1)
         self.groups.remove(gb)
         return True
+
+    def true_alignment(self, ga: Group, gb: Group) -> tuple[tuple[int, int], int]:
+        """Truth (simulator only): the offset and turn that carry B's frame onto A's.
+
+        A frame is its key robot's: origin at its start, north at its true turn.
+        """
+        a, b = self.robots[ga.key], self.robots[gb.key]
+        gap = tuple(np.subtract(b.start, a.start).tolist())
+        return turn_pos(gap, -a.turn), (b.turn - a.turn) % 4
 
     # -- the end -----------------------------------------------------------------
 
@@ -328,9 +396,9 @@ class Simulation:
 
     def map_accuracy(self, group: Group) -> float:
         """Share of the map's known cells that agree with the truth, placed by the key's start."""
-        return map_accuracy(
-            group.map, self.robots[group.key].start, self.world, self.config.landmarks
-        )
+        key = self.robots[group.key]
+        local = turned_map(group.map, self.config.landmarks, key.turn)  # to true north
+        return map_accuracy(local, key.start, self.world, self.config.landmarks)
 
 
 def _frame_of(local: LocalMap, index: tuple[int, int]) -> tuple[int, int]:
