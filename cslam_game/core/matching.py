@@ -81,6 +81,7 @@ class Windows:
     cells: np.ndarray  #: (n, ws * ws) the windows' codes
     ws: int
     need: int
+    #: derived arrays, built on first use and dropped with the windows (one map version)
     _onehot: dict = field(default_factory=dict, compare=False, repr=False)
 
     def onehot(self, channels: int) -> np.ndarray:

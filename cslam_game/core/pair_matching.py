@@ -107,12 +107,11 @@ def dirty_mask(
     """Per window of ``windows``: does it cover a cell changed since ``cursor``, or new extent?"""
     if len(windows.rows) == 0:
         return np.zeros(0, bool)
-    key = (id(windows), cursor, old_bounds)  # every pair compared last step asks the same
-    cached = _DIRTY.get(key)
-    if cached is not None and cached[0] is windows:
-        return cached[1]
-    if len(_DIRTY) > 4096:
-        _DIRTY.clear()
+    # every pair compared last step asks the same: keep the mask with this map version's windows
+    key = ("dirty", cursor, old_bounds)
+    cached = windows._onehot.get(key)
+    if cached is not None:
+        return cached
     o_r, o_c = local.origin
     top, left, bottom, right = old_bounds
     changed = np.ones(local.grid.shape, dtype=bool)
@@ -122,12 +121,8 @@ def dirty_mask(
         changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
     touched = box_sums(changed, ws) > 0
     dirty = touched[windows.rows, windows.cols]
-    _DIRTY[key] = (windows, dirty)  # the windows are kept alive, so their id is not reused
+    windows._onehot[key] = dirty
     return dirty
-
-
-#: dirty masks per (windows, log cursor, old bounds): shared by the pairs of one map
-_DIRTY: dict[tuple, tuple[Windows, np.ndarray]] = {}
 
 
 def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:

@@ -127,9 +127,11 @@ class TurnCache:
             self._maps[key] = cached
         return cached[1], cached[2]
 
-    def forget(self, uid: int) -> None:
-        for k in (1, 2, 3):
-            self._maps.pop((uid, k), None)
+    def forget(self, *uids: int) -> None:
+        """Drop the turned copies of maps that are gone (merged into another)."""
+        for uid in uids:
+            for k in (1, 2, 3):
+                self._maps.pop((uid, k), None)
 
 
 #: spawn key of the generator that draws start headings (a child of the run's seed)

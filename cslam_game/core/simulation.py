@@ -338,6 +338,9 @@ class Simulation:
                 robot.target = turn_pos(robot.target, turn)
                 robot.target = (robot.target[0] + offset[0], robot.target[1] + offset[1])
         ga.members = sorted(ga.members + gb.members)
+        self._turn_cache.forget(ga.map.uid, gb.map.uid)
+        for uid in (ga.map.uid, gb.map.uid):  # their windows (and one-hot rows) are not needed
+            self._window_cache.pop(uid, None)
         ga.map = joined
         if ga.tree is not None:
             ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1)
