@@ -17,6 +17,7 @@ turns *clockwise* by ``k`` quarter turns (``k`` taken mod 4):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -37,8 +38,16 @@ def turn_codes(codes: np.ndarray, table_name: str, k: int) -> np.ndarray:
     """Landmark values (>= 0) replaced by their turned values; other codes unchanged."""
     if k % 4 == 0:
         return codes
-    rt = rotation_table(table_name, k % 4)
-    return np.where(codes >= 0, rt[np.maximum(codes, 0)], codes).astype(np.int8)
+    return _code_lut(table_name, k % 4)[codes.view(np.uint8)]
+
+
+@cache
+def _code_lut(table_name: str, k: int) -> np.ndarray:
+    """256-entry lookup by the code's byte: landmark values turned, every other code kept."""
+    lut = np.arange(256, dtype=np.uint8).view(np.int8).copy()
+    rt = rotation_table(table_name, k)
+    lut[: len(rt)] = rt
+    return lut
 
 
 def turn_grid(grid: np.ndarray, table_name: str, k: int) -> np.ndarray:
