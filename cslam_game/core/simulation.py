@@ -281,8 +281,11 @@ class Simulation:
         return cached[1]
 
     def _try_merge(self, ga: Group, gb: Group, match: TurnMatch) -> bool:
-        proposal = self._proposal(ga, gb, match.match, match.b_turned)
-        return proposal is not None and self.merge_groups(ga, gb, *proposal, turn=match.turn)
+        for turned in match.ranked():  # one turn only unless headings are random
+            proposal = self._proposal(ga, gb, turned.match, turned.b_turned)
+            if proposal is not None and self.merge_groups(ga, gb, *proposal, turn=turned.turn):
+                return True
+        return False
 
     def merge_groups(
         self,

@@ -29,6 +29,12 @@ class TurnMatch:
     match: Match
     turn: int
     b_turned: LocalMap  #: B turned clockwise by ``turn`` (B itself for turn 0)
+    #: the other turns' best pairs reaching AP, best first (ties: smaller turn first)
+    others: tuple[TurnMatch, ...] = ()
+
+    def ranked(self) -> tuple[TurnMatch, ...]:
+        """This match, then the other turns' best matches: the order merging tries them."""
+        return (self, *self.others)
 
 
 class TurnMatcher:
@@ -41,13 +47,16 @@ class TurnMatcher:
     def match(
         self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, cache: TurnCache
     ) -> TurnMatch | None:
-        best: TurnMatch | None = None
+        found = []
         for k in self.turns:
             b_k, wb_k = cache.get(b, wb, k)
-            found = self._pairs[k].match(a, b_k, wa, wb_k)
-            if found is not None and (best is None or found.agree > best.match.agree):
-                best = TurnMatch(found, k, b_k)
-        return best
+            m = self._pairs[k].match(a, b_k, wa, wb_k)
+            if m is not None:
+                found.append(TurnMatch(m, k, b_k))
+        if not found:
+            return None
+        found.sort(key=lambda t: -t.match.agree)  # stable: equal scores keep the turn order
+        return TurnMatch(found[0].match, found[0].turn, found[0].b_turned, tuple(found[1:]))
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows):
         """The merge guard's list of window pairs reaching AP (north headings only: turn 0)."""
