@@ -208,3 +208,28 @@ def _true_offset(sim, a, b, turns):
 def test_random_headings_run_is_deterministic():
     config = SimConfig(map="map2", seed=3, headings="random")
     assert simulate(config).behaviour() == simulate(config).behaviour()
+
+
+@settings(max_examples=40, deadline=None)
+@given(map_pairs())
+def test_turns_are_ranked_by_score_then_turn(pair):
+    a, b, ws, ap = pair
+    need = max(1, required_agree(ap, ws))
+    la, lb = LocalMap(a.copy(), (0, 0)), LocalMap(b.copy(), (0, 0))
+    found = TurnMatcher(ws, need).match(
+        la, lb, _windows(la, ws, need), _windows(lb, ws, need), TurnCache("thesis")
+    )
+    expected = []
+    for k in range(4):
+        one = reference_best_match_turned_only(a, b, ws, k)
+        if one is not None and one[0] >= need:
+            expected.append((one[0], k, one[1], one[2]))
+    expected.sort(key=lambda t: -t[0])
+    got = [] if found is None else [_as_tuple(t) for t in found.ranked()]
+    assert got == expected
+
+
+def reference_best_match_turned_only(a, b, ws, k):
+    from tests.reference import reference_best_match
+
+    return reference_best_match(a.tolist(), reference_turn_grid(b, turned_value, k), ws)
