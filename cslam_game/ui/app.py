@@ -221,6 +221,7 @@ class App:
             wrong=shot.wrong_merges,
             guard=shot.guard,
             undone=len(shot.undone),
+            comm=comm_text(shot),
             fps=self.fps,
             speed=speed,
             pairs=pairs,
@@ -241,28 +242,31 @@ class App:
         return rect, tile
 
     def _draw_true_map(self, target: pygame.Surface, area: pygame.Rect, shot: Snapshot) -> None:
+        """Trails, starts, links, matched windows, targets, then robots on top of all.
+
+        Marks are clipped to the map's area: a mark of a wrong map may fall off the map.
+        """
         rect, tile = self.true_map_geometry(area)
         picture = self.true_painter.paint(shot.world, shot.robots, tile, shot.generation)
         target.blit(picture, rect)
-        at = rect.topleft
+        at, clip = rect.topleft, target.get_clip()
+        target.set_clip(area.clip(clip))
         for robot in shot.robots:
             render.draw_start(target, robot.start, tile, palette.robot_colour(robot.index), at)
+        for i, j in shot.links:
+            render.draw_link(target, shot.robots[i].pos, shot.robots[j].pos, tile, at)
         for flash in self.flashes:
-            rec = flash.event.record
-            colour = palette.MATCH_OK if rec.correct else palette.MATCH_WRONG
-            for window, key in ((rec.window_a, rec.robots[0]), (rec.window_b, rec.robots[1])):
-                start = shot.robots[key - 1].start
-                render.draw_window(
-                    target, (window[0] + start[0], window[1] + start[1]), shot.ws, tile, colour, at
-                )
+            colour = palette.MATCH_OK if flash.event.record.correct else palette.MATCH_WRONG
+            for top_left in flash.event.true_windows(shot.ws):
+                render.draw_window(target, top_left, shot.ws, tile, colour, at)
         for robot in shot.robots:
             cell = robot.true_target()
             if cell is not None and _inside(cell, shot.world.shape):
                 render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
         for robot in shot.robots:
-            render.draw_robot(
-                target, robot.pos, tile, palette.robot_colour(robot.index), robot.heading, at
-            )
+            colour = palette.robot_colour(robot.index)
+            render.draw_robot(target, robot.pos, tile, colour, robot.true_heading, at)
+        target.set_clip(clip)
 
     # -- panels ---------------------------------------------------------------------
 
@@ -305,7 +309,7 @@ class App:
     ) -> None:
         view = entry.view
         target.fill(palette.PANEL_BG, cell)
-        self._panel_title(target, cell, entry)
+        self._panel_title(target, cell, entry, shot.headings == "random")
         box = layout.map_box(cell)
         picture = render.fit_surface(picture, box.size)
         scaled = picture.get_width() != view.grid.shape[1] * tile
@@ -313,13 +317,21 @@ class App:
         target.blit(picture, rect)
         if scaled:
             return  # too big to mark cells on
-        at = rect.topleft
+        clip = target.get_clip()
+        target.set_clip(box.clip(clip))  # an outline at the map's edge stays in its panel
+        self._draw_panel_marks(target, entry, tile, rect.topleft, shot)
+        target.set_clip(clip)
+
+    def _draw_panel_marks(self, target, entry: Entry, tile: int, at, shot: Snapshot) -> None:
+        """The start X, matched windows while they flash, then targets and robots (live only)."""
+        view = entry.view
         render.draw_start(target, view.index_of((0, 0)), tile, palette.robot_colour(view.key), at)
         for flash in self.flashes:
             rec = flash.event.record
             colour = palette.MATCH_OK if rec.correct else palette.MATCH_WRONG
-            if entry.ghost is flash:
-                render.draw_window(target, view.index_of(rec.window_b), shot.ws, tile, colour, at)
+            if entry.ghost is flash:  # B's map in its own frame, unturned
+                window = view.index_of(flash.event.b_window_own(shot.ws))
+                render.draw_window(target, window, shot.ws, tile, colour, at)
             elif entry.ghost is None and view.key == rec.robots[0] - 1:
                 render.draw_window(target, view.index_of(rec.window_a), shot.ws, tile, colour, at)
         if entry.ghost is None:
@@ -342,7 +354,18 @@ class App:
             cell = view.index_of(robot.frame_pos)
             render.draw_robot(target, cell, tile, colour, robot.heading, at)
 
-    def _panel_title(self, target, cell: pygame.Rect, entry: Entry) -> None:
+    def _panel_title(self, target, cell: pygame.Rect, entry: Entry, turned: bool) -> None:
+        """Colour chips, the robots, and (random headings) how the frame is turned.
+
+        The panel keeps the robots' own frame, as they know it; the turn label
+        tells the viewer how to hold it against the true map.
+        """
+        right = cell.right - 4
+        if turned:
+            note = frame_note(entry.view.turn)
+            right -= self.text.width(note, hud.SMALL)
+            self.text.draw(target, note, (right, cell.y + 2), hud.SMALL, palette.TEXT_DIM)
+            right -= 8
         x = cell.x + 4
         for index in entry.view.members:
             chip = pygame.Rect(x, cell.y + 3, 10, 10)
@@ -357,7 +380,7 @@ class App:
         else:
             label = f"robot{plural} {names}"
             colour = palette.TEXT
-        label = self.text.clipped(label, hud.SMALL, cell.right - x - 4)
+        label = self.text.clipped(label, hud.SMALL, right - x - 2)
         self.text.draw(target, label, (x + 2, cell.y + 2), hud.SMALL, colour)
 
     # -- what happened -------------------------------------------------------------
@@ -551,6 +574,22 @@ def _members_text(rec: MergeRecord) -> tuple[str, str]:
     a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
     b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
     return a, b
+
+
+def frame_note(turn: int) -> str:
+    """A panel's turn label: the frame's north is the true north turned this far clockwise."""
+    return f"frame turned {90 * (turn % 4)}°"
+
+
+def comm_text(shot: Snapshot) -> str:
+    """The status bar's word on communication: unlimited draws no links, so it says so."""
+    if shot.comm_range is None:
+        text = "comm: unlimited"
+    elif shot.comm_range == 0:
+        text = "comm: off"
+    else:
+        text = f"comm: range {shot.comm_range}"
+    return text + (f", loss {shot.comm_loss:.0%}" if shot.comm_loss > 0 else "")
 
 
 def _inside(cell: tuple[int, int], shape: tuple[int, int]) -> bool:

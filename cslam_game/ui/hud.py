@@ -76,6 +76,7 @@ class Status:
     title: str
     guard: bool = False  #: the merge guard is on
     undone: int = 0  #: merges the guard undid
+    comm: str = ""  #: "comm: unlimited", "comm: range 6", ...
 
 
 _STATE_COLOUR = {"running": palette.RUNNING, "paused": palette.PAUSED, "finished": palette.FINISHED}
@@ -90,6 +91,7 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         (f"merges {s.merges}", palette.TEXT),
         (f"wrong {s.wrong}", palette.MATCH_WRONG if s.wrong else palette.TEXT),
         *_guard_parts(s),
+        (s.comm, palette.TEXT_DIM),
         (f"speed {s.speed}", palette.TEXT),
         (f"{s.fps:.0f} fps" if s.fps > 0 else "", palette.TEXT_DIM),
         (s.title, palette.TEXT_DIM),
@@ -140,6 +142,7 @@ LEGEND = (
     ("visited, with its landmark value", fill_colour(0)),
     ("matched window, correct merge", palette.MATCH_OK),
     ("matched window, wrong merge", palette.MATCH_WRONG),
+    ("line: robots in comm range", palette.COMM_LINK),
 )
 
 

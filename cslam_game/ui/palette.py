@@ -26,6 +26,8 @@ FREE_EDGE: Colour = (196, 207, 217)
 
 MATCH_OK: Colour = (255, 255, 255)  #: matched window of a correct merge
 MATCH_WRONG: Colour = (255, 59, 48)  #: matched window of a wrong merge
+#: a thin line between two robots that can talk (limited communication only)
+COMM_LINK: Colour = (40, 44, 120)
 OUTLINE: Colour = (0, 0, 0)  #: thin outline that keeps marks visible on any tile
 
 RUNNING: Colour = (76, 217, 100)

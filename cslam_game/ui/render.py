@@ -241,6 +241,19 @@ def draw_target(
         surface.fill(colour, rect)
 
 
+def draw_link(
+    surface: pygame.Surface, a: tuple[int, int], b: tuple[int, int], tile: int, offset=(0, 0)
+) -> None:
+    """A thin line between two robots' cells: they can exchange maps this step.
+
+    Thinner than a trail, so it reads as a connection, not a path.
+    """
+    (ax, ay), (bx, by) = cell_centre(a, tile), cell_centre(b, tile)
+    width = max(1, tile // 12)
+    start, end = (ax + offset[0], ay + offset[1]), (bx + offset[0], by + offset[1])
+    pygame.draw.line(surface, palette.COMM_LINK, start, end, width)
+
+
 def draw_window(
     surface: pygame.Surface, top_left: tuple[int, int], ws: int, tile: int, colour, offset=(0, 0)
 ) -> None:

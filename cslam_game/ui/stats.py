@@ -14,6 +14,7 @@ import threading
 import time
 
 from ..core.matching import best_match
+from ..core.rotation import turn_grid
 from .snapshot import MapView, Snapshot
 
 PAUSE_S = 0.2  #: the worker's rest between sweeps
@@ -28,10 +29,26 @@ def pair_stamp(a: MapView, b: MapView) -> tuple[int, int, int, int]:
 TOO_SMALL = -1.0
 
 
-def best_percent(a: MapView, b: MapView, ws: int) -> float:
-    """The best window pair's percentage, TOO_SMALL while a map is smaller than WS x WS."""
-    match = best_match(a.grid, b.grid, ws)
-    return TOO_SMALL if match is None else match.percent
+def best_percent(
+    a: MapView, b: MapView, ws: int, turns: tuple[int, ...] = (0,), table: str = "thesis"
+) -> float:
+    """The best window pair's percentage over B turned by ``turns``, TOO_SMALL while a map
+    is smaller than WS x WS.
+
+    With random headings the engine matches B turned four ways, so the bar shows
+    the best of those (four times the work, only then).
+    """
+    best = TOO_SMALL
+    for k in turns:
+        match = best_match(a.grid, turn_grid(b.grid, table, k), ws)
+        best = best if match is None else max(best, match.percent)
+    return best
+
+
+def shot_percent(a: MapView, b: MapView, shot: Snapshot) -> float:
+    """``best_percent`` with the snapshot's WS, turns and landmark table."""
+    turns = (0, 1, 2, 3) if shot.headings == "random" else (0,)
+    return best_percent(a, b, shot.ws, turns, shot.landmarks)
 
 
 class MatchStats:
@@ -51,7 +68,7 @@ class MatchStats:
             old = self._values.get((a.key, b.key))
             if old is not None and old[0] == stamp:
                 continue
-            self._values[(a.key, b.key)] = (stamp, best_percent(a, b, shot.ws))
+            self._values[(a.key, b.key)] = (stamp, shot_percent(a, b, shot))
             if deadline is not None and time.perf_counter() >= deadline:
                 return
 
@@ -121,7 +138,7 @@ class ThreadedStats(MatchStats):
                     if self._values.get((a.key, b.key), ((),))[0] != pair_stamp(a, b)
                 ]
             for a, b in todo:
-                value = best_percent(a, b, shot.ws)
+                value = shot_percent(a, b, shot)
                 with self._lock:
                     self._values[(a.key, b.key)] = (pair_stamp(a, b), value)
                     if self._closed or self._latest is not shot:
