@@ -140,7 +140,11 @@ def test_window_loop_plays_in_a_thread_and_quits_on_close():
     app = App(SimConfig(map="map1"), (800, 500), threaded=True)
     try:
         app.toggle_pause()
-        frames = run_loop(app, 0, seconds=0.5)
+        frames = 0
+        for _ in range(40):  # the worker thread shares the GIL with the loop: give it time
+            frames += run_loop(app, 60, seconds=0.25)
+            if frames > QUIET_FRAMES and app.snapshot.step > 0:
+                break
         assert frames > QUIET_FRAMES and app.snapshot.step > 0  # the worker stepped meanwhile
         pygame.event.post(pygame.event.Event(pygame.QUIT))
         run_loop(app, 0, seconds=5)
