@@ -108,7 +108,10 @@ class LocalMap:
         start from a copy of the flags (walls and unknown cells count as seen).
         """
         if self._flat is None or self._flat[0] != self.version:
-            padded = np.pad(self.grid, 1, constant_values=UNKNOWN).ravel()
+            h, w = self.grid.shape
+            padded = np.full((h + 2, w + 2), UNKNOWN, dtype=np.int8)
+            padded[1:-1, 1:-1] = self.grid  # (np.pad costs more than the search itself)
+            padded = padded.ravel()
             blocked = ((padded != YELLOW) & (padded < 0)).astype(np.uint8).tobytes()
             self._flat = (self.version, padded.tolist(), blocked)
         return self._flat[1], self.grid.shape[1] + 2, self._flat[2]
