@@ -89,3 +89,15 @@ def turned_value(value: int, k: int, table: str = "thesis") -> int:
                     turned |= 1 << ((bit + k) % 4)
             return turned if table == "mask16" else THESIS.get(turned, 0)
     raise ValueError(value)
+
+
+def run_cli(capsys, *argv):
+    """``cslam ARGV`` in-process: (exit code, stdout, stderr); argparse's exits included."""
+    from cslam_game.cli import main
+
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err

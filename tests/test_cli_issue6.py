@@ -5,18 +5,8 @@ import json
 import pytest
 
 from cslam_game import SimConfig, simulate
-from cslam_game.cli import main
 from cslam_game.errors import ConfigError
-
-
-def run_cli(capsys, *argv):
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
+from tests.helpers import run_cli
 
 BAD = [
     (["--headings", "sideways"], "invalid choice"),

@@ -9,12 +9,12 @@ from dataclasses import fields
 import pytest
 
 from cslam_game import SimConfig, simulate
-from cslam_game.cli import main
 from cslam_game.core.mapfile import load_map
 from cslam_game.experiments.grid import build_grid
 from cslam_game.experiments.runner import Experiment, grid_for, run_experiment
 from cslam_game.experiments.store import COLUMNS, TIMING_COLUMNS, csv_value, key_of, read_rows
 from cslam_game.experiments.summary import describe, t_critical
+from tests.helpers import run_cli as cli
 
 TINY = """\
 #######
@@ -35,12 +35,7 @@ def tiny(tmp_path):
 
 
 def run_cli(capsys, *argv):
-    try:
-        code = main(["experiment", *map(str, argv)])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
+    return cli(capsys, "experiment", *argv)
 
 
 def expected_keys(map_, robots, aps, runs, ws=5):
