@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import fields
 
 from ..config import HEADINGS, SimConfig, parse_starts
 from ..core import landmarks, planning
@@ -136,21 +137,10 @@ def add_guard_option(g) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> SimConfig:
-    """Build the run's ``SimConfig``; bad values raise ConfigError (exit 2 in the CLI)."""
-    starts = parse_starts(args.starts) if args.starts else None
-    return SimConfig(
-        map=args.map,
-        robots=args.robots,
-        ws=args.ws,
-        ap=args.ap,
-        seed=args.seed,
-        starts=starts,
-        strategy=args.strategy,
-        landmarks=args.landmarks,
-        max_steps=args.max_steps,
-        merge_guard=args.merge_guard,
-        guard_overlap=args.guard_overlap,
-        headings=args.headings,
-        comm_range=args.comm_range,
-        comm_loss=args.comm_loss,
-    )
+    """Build the run's ``SimConfig`` from every option named like one of its fields.
+
+    Bad values raise ConfigError (exit 2 in the CLI).
+    """
+    values = {f.name: getattr(args, f.name) for f in fields(SimConfig) if hasattr(args, f.name)}
+    values["starts"] = parse_starts(args.starts) if args.starts else None
+    return SimConfig(**values)
