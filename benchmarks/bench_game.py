@@ -5,8 +5,9 @@
 Each scene runs the real window loop (worker-thread stepping, drawing,
 flip) with no frame-rate cap and the speed at "max"; a finished run restarts
 with the next seed, so the maps keep changing. Targets: >= 30 fps on maze121
-with 16 robots, >= 60 fps on a 100-cell map with 5 robots. Without a display
-it uses SDL's dummy driver (all drawing still happens; only the flip is free).
+with 16 robots, >= 20 fps with 32 robots, >= 60 fps on a 100-cell map with 5
+robots. Without a display it uses SDL's dummy driver (all drawing still
+happens; only the flip is free).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from cslam_game.ui.app import SPEEDS, App, run_loop  # noqa: E402
 
 SCENES = (
     ("maze121, 16 robots", SimConfig(map="maze121", robots=16, seed=0), 30),
+    ("maze121, 32 robots (issue 6)", SimConfig(map="maze121", robots=32, seed=0), 20),
     ("map1 (96 free cells), 5 robots", SimConfig(map="map1", robots=5, seed=0), 60),
 )
 
