@@ -63,14 +63,6 @@ class PairMatcher:
             )
         return self._best(above, a, b)
 
-    def is_small(self, wa: Windows, wb: Windows) -> bool:
-        """Whether ``match`` would just run the full matcher (too few pairs to keep a list)."""
-        return len(wa.rows) * len(wb.rows) < INCREMENTAL_MIN
-
-    def forget(self) -> None:
-        """Drop the kept list: the next ``match`` starts afresh (as after a full match)."""
-        self._checked = None
-
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
         """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing)."""
         seen = self._checked
@@ -81,7 +73,7 @@ class PairMatcher:
 
     def _update(self, a, b, wa, wb) -> np.ndarray | None:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
-        if self.is_small(wa, wb):
+        if len(wa.rows) * len(wb.rows) < INCREMENTAL_MIN:
             return None
         seen = self._checked
         if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
