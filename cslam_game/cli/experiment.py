@@ -17,7 +17,7 @@ from ..errors import CslamError
 from ..experiments.executors import EXECUTORS, default_jobs
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
 from ..experiments.runner import KINDS, Experiment, grid_for, run_experiment
-from .options import add_issue6_options
+from .options import add_heading_and_comm_options
 
 _KIND_HELP = {
     "robots": "Table 5.1 / Figures 5.2-5.5: steps vs robots (default maps map1-map5, "
@@ -77,7 +77,7 @@ def add_parser(sub) -> None:
         help="merge guard off and/or on (default off): only unambiguous, well-supported "
         "merges, undone when later contradicted",
     )
-    add_issue6_options(g, many=True)
+    add_heading_and_comm_options(g, many=True)
     others = [p for p in CELL_PARAMS if p not in OPTION]
     g.add_argument(
         "--set",

@@ -73,10 +73,10 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         help="safety cap on steps (default 50 x free cells + 100)",
     )
     add_guard_option(g)
-    add_issue6_options(g)
+    add_heading_and_comm_options(g)
 
 
-def add_issue6_options(g, many: bool = False) -> None:
+def add_heading_and_comm_options(g, many: bool = False) -> None:
     """Headings and communication (issue 6); ``many``: each option takes a list (experiments)."""
     nargs = "+" if many else None
     g.add_argument(

@@ -98,7 +98,7 @@ class Simulation:
         self._match_cache: dict[tuple[int, int], tuple[tuple, Match | None]] = {}
         self._window_cache: dict[int, tuple[int, Windows]] = {}
         self._pair_matchers: dict[tuple[int, int], PairMatcher] = {}
-        self._setup_issue6()
+        self._setup_headings_and_radio()
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
@@ -195,8 +195,8 @@ class Simulation:
         """Who can exchange maps this step (``core/comm.py``); unlimited by default (thesis)."""
         self.radio.new_step(self)
 
-    def _setup_issue6(self) -> None:
-        """Start headings (turned frames), the radio and turned-map caches (issue 6)."""
+    def _setup_headings_and_radio(self) -> None:
+        """Start headings (turned frames), the radio and turned-map caches."""
         turns = start_turns(self.config.headings, self.config.seed, len(self.robots))
         for robot, turn in zip(self.robots, turns):
             robot.turn = turn
@@ -306,7 +306,7 @@ class Simulation:
         offset = (int(offset[0]), int(offset[1]))
         b_map = self._turn_cache.get(gb.map, self._windows(gb.map), turn)[0]
         refusal = (ga.map.uid, gb.map.uid, turn, offset)
-        if self._refused.get(refusal) == self.inconsistencies:  # see _setup_issue6
+        if self._refused.get(refusal) == self.inconsistencies:  # see _setup_headings_and_radio
             self.refused_merges += 1
             return False
         joined = None if overlap_conflicts(ga.map, b_map, offset) else merge(ga.map, b_map, offset)
