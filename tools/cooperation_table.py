@@ -24,7 +24,7 @@ def main(path: str) -> None:
         accepted = sum(int(r["merge_count"]) for r in rows)
         wrong = sum(int(r["wrong_merges"]) for r in rows)
         firsts = [int(r["first_merge_step"]) for r in rows if r["first_merge_step"]]
-        undone = sum(int(r["undone_merges"] or 0) for r in rows) if "undone_merges" in rows[0] else 0
+        undone = sum(int(r["undone_merges"]) for r in rows)
         bad = sum(float(r["map_accuracy"]) < 1.0 for r in rows)
         precision = f"{(accepted - wrong) / accepted:.3f}" if accepted else "-"
         first = f"{mean(firsts):.1f}" if firsts else "-"

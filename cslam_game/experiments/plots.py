@@ -34,6 +34,15 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
+def _finish(fig: Figure, axes, path: Path) -> Path:
+    """Grid on every axis, the legend on the first, then lay out and save."""
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9.]+", "_", text).strip("_")
 
@@ -163,11 +172,7 @@ def line_plots(out: Path, summary, x, swept) -> list[Path]:
     if ax_ref is not None and ax_ref.lines:
         ax_ref.set_ylabel("thesis time per run, s (dashed)")
     ax_time.set_ylim(bottom=0)
-    for ax in (ax_steps, ax_time):
-        ax.grid(alpha=0.3)
-    ax_steps.legend(fontsize=7)
-    fig.tight_layout()
-    files.append(_save(fig, out / f"steps_time_vs_{x}.png"))
+    files.append(_finish(fig, (ax_steps, ax_time), out / f"steps_time_vs_{x}.png"))
 
     fig = Figure(figsize=(6, 4.2))
     ax = fig.add_subplot()
@@ -177,10 +182,7 @@ def line_plots(out: Path, summary, x, swept) -> list[Path]:
         ax.set_xticks(sorted(set(xs)), [fmt_value(v) for v in sorted(set(xs))])
     ax.set(xlabel=x, ylabel="runs with a wrong merge, %", title=f"wrong merges vs {x}")
     ax.set_ylim(bottom=0)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    files.append(_save(fig, out / f"wrong_merges_vs_{x}.png"))
+    files.append(_finish(fig, (ax,), out / f"wrong_merges_vs_{x}.png"))
 
     fig = Figure(figsize=(6, 4.2))
     ax = fig.add_subplot()
@@ -188,8 +190,5 @@ def line_plots(out: Path, summary, x, swept) -> list[Path]:
         _plot_mean(ax, items, x, "first_merge_step", label=label)
     ax.set(xlabel=x, ylabel="step of the first merge (mean, 95 % CI)",
            title=f"first merge vs {x}")  # fmt: skip
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    files.append(_save(fig, out / f"first_merge_vs_{x}.png"))
+    files.append(_finish(fig, (ax,), out / f"first_merge_vs_{x}.png"))
     return files
