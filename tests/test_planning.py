@@ -3,12 +3,17 @@
 from collections import deque
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from cslam_game.core.directions import DIRECTIONS, Heading
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
-from cslam_game.core.planning import first_step_to_nearest_yellow, plan_thesis, yellow_distances
+from cslam_game.core.planning import (
+    first_step_to_nearest_yellow,
+    plan_thesis,
+    route_to_yellow,
+    yellow_distances,
+)
 
 CODES = {"#": WALL, "y": YELLOW, "?": UNKNOWN, ".": 0}
 
@@ -162,3 +167,46 @@ def test_group_search_equals_one_textbook_bfs_per_robot(seed, h, w):
             for (dr, dc), v in reference_yellow_distances(grid, start).items()
         }
         assert found == expected
+
+
+def random_local_map(seed: int, h: int, w: int) -> tuple[np.ndarray, tuple[int, int], LocalMap]:
+    rng = np.random.default_rng(seed)
+    grid = rng.choice([UNKNOWN, WALL, YELLOW, 0, 3], size=(h, w), p=[0.15, 0.3, 0.1, 0.3, 0.15])
+    start = (int(rng.integers(h)), int(rng.integers(w)))
+    grid[start] = 0
+    return grid, start, LocalMap(grid.astype(np.int8), start)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 12), st.integers(3, 12))
+def test_route_is_a_shortest_path_to_the_nearest_yellow(seed, h, w):
+    grid, start, m = random_local_map(seed, h, w)
+    route = route_to_yellow(m, (0, 0))
+    found = reference_yellow_distances(grid, start)
+    if not found:
+        assert route is None
+        return
+    path = [(0, 0), *route.cells]
+    assert all(abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1 for a, b in zip(path, path[1:]))
+    assert all(m.get(*cell) >= 0 for cell in path[1:-1])  # through visited cells
+    assert m.get(*path[-1]) == YELLOW
+    assert len(route.cells) == min(d for d, _ in found.values())
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 12), st.integers(3, 12))
+def test_reused_route_equals_a_fresh_search_until_the_map_changes(seed, h, w):
+    _, _, m = random_local_map(seed, h, w)
+    route = route_to_yellow(m, (0, 0))
+    assume(route is not None)
+    for pos in route.cells[:-1]:  # walk the route: the map does not change
+        reused = route_to_yellow(m, pos, route)
+        assert reused is not None and reused.uid == m.uid
+        assert reused.cells == route_to_yellow(m, pos).cells
+        route = reused
+    # a change to the map (here: the goal turns into a wall) invalidates the route
+    m.set(*route.cells[-1], WALL)
+    pos = route.start
+    again = route_to_yellow(m, pos, route)
+    fresh = route_to_yellow(m, pos)
+    assert (again is None and fresh is None) or again.cells == fresh.cells

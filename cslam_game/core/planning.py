@@ -8,6 +8,8 @@ the nearest yellow field, neighbours expanded N, E, S, W. Re-planned every step.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from .directions import DIRECTIONS, Heading
 from .local_map import YELLOW, LocalMap
 
@@ -39,31 +41,101 @@ def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Headi
 
 def nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> tuple[Heading, tuple[int, int]] | None:
     """BFS over known free cells to the nearest yellow field: (first move, that field)."""
-    (found,) = search_yellow(local, [pos], first_only=True)
-    for target, (_, move) in found.items():
-        return HEADINGS[move], target
+    found = route_to_yellow(local, pos)
+    return None if found is None else (_move_between(pos, found.cells[0]), found.cells[-1])
+
+
+@dataclass(frozen=True)
+class Route:
+    """The path the last search gave a robot, valid while its map keeps that uid and version.
+
+    Why it can be reused: the BFS (FIFO, neighbours N, E, S, W) path to the first
+    yellow field it finds is the lexicographically first shortest path to any
+    yellow field, so every suffix of it is that path from its own first cell. A
+    robot walking back through explored alleys senses nothing new, its map stays
+    the same version, and the next step's search would return the rest of this path.
+    """
+
+    uid: int
+    version: int
+    start: tuple[int, int]
+    cells: tuple[tuple[int, int], ...]  #: after ``start``, ending on the yellow field
+
+    def rest_from(self, local: LocalMap, pos: tuple[int, int]) -> Route | None:
+        """This route continued from ``pos`` (its start or next cell), if the map is unchanged."""
+        if (self.uid, self.version) != (local.uid, local.version):
+            return None
+        if pos == self.start:
+            return self
+        if pos == self.cells[0] and len(self.cells) > 1:
+            return Route(self.uid, self.version, pos, self.cells[1:])
+        return None
+
+
+def route_to_yellow(
+    local: LocalMap, pos: tuple[int, int], last: Route | None = None
+) -> Route | None:
+    """The BFS path to the nearest yellow field (None: none reachable), reusing ``last``."""
+    if last is not None:
+        rest = last.rest_from(local, pos)
+        if rest is not None:
+            return rest
+    flat, width, blocked = local.padded_flat()
+    r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
+    if not (0 < r < len(flat) // width - 1 and 0 < c < width - 1):
+        return None
+    start = r * width + c
+    seen = bytearray(blocked)  # walls and unknown cells are never entered
+    seen[start] = 1
+    queue, back = [start], [-1]
+    deltas = (-width, 1, width, -1)  # N, E, S, W
+    i = 0
+    while i < len(queue):
+        cell = queue[i]
+        for delta in deltas:
+            nxt = cell + delta
+            if seen[nxt]:
+                continue
+            seen[nxt] = 1
+            queue.append(nxt)
+            back.append(i)
+            if flat[nxt] == YELLOW:
+                return _route(local, pos, queue, back, width)
+        i += 1
     return None
+
+
+def _route(local: LocalMap, pos, queue: list[int], back: list[int], width: int) -> Route:
+    """Follow the search's back links from the last queued cell to the start."""
+    cells = []
+    k = len(queue) - 1
+    while back[k] >= 0:
+        cells.append(_frame_cell(local, queue[k], width))
+        k = back[k]
+    return Route(local.uid, local.version, pos, tuple(reversed(cells)))
+
+
+def _move_between(a: tuple[int, int], b: tuple[int, int]) -> Heading:
+    return HEADINGS[DIRECTIONS.index((b[0] - a[0], b[1] - a[1]))]
 
 
 def yellow_distances(
     local: LocalMap, positions: list[tuple[int, int]]
 ) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """Per robot: every reachable yellow field -> (path length, first move), in one search."""
-    return search_yellow(local, positions, first_only=False)
+    return search_yellow(local, positions)
 
 
 def search_yellow(
-    local: LocalMap, positions: list[tuple[int, int]], first_only: bool
+    local: LocalMap, positions: list[tuple[int, int]]
 ) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """Breadth-first search over known free cells from every position at once.
 
     Per position: yellow field (frame coordinates) -> (path length, first move).
     One queue carries (cell, searcher, first move, length), so each searcher's
     cells come out in its own BFS order (neighbours N, E, S, W) and no path is
-    rebuilt; the work is that of one search per position. With ``first_only`` (one
-    position) the search stops at the first yellow field it discovers (FIFO: the
-    one a textbook BFS would dequeue first); otherwise it runs to the end, passing
-    through yellow fields (they are known free).
+    rebuilt; the work is that of one search per position. It runs to the end,
+    passing through yellow fields (they are known free).
     """
     flat, width, blocked = local.padded_flat()
     size, height = len(flat), len(flat) // width
@@ -89,8 +161,6 @@ def search_yellow(
             first = d if move < 0 else move
             if flat[nxt] == YELLOW:
                 found[who][_frame_cell(local, nxt, width)] = (dist + 1, first)
-                if first_only:
-                    return found
             queue.append((nxt, who, first, dist + 1))
     return found
 
@@ -108,11 +178,15 @@ def plan_thesis(local: LocalMap, pos: tuple[int, int], heading: Heading) -> Head
 
 
 def plan_thesis_target(
-    local: LocalMap, pos: tuple[int, int], heading: Heading
-) -> tuple[Heading, tuple[int, int]] | None:
-    """The thesis strategy's move and the yellow field it heads for."""
+    local: LocalMap, pos: tuple[int, int], heading: Heading, last: Route | None = None
+) -> tuple[Heading, tuple[int, int], Route | None] | None:
+    """The thesis strategy's move, the yellow field it heads for and the route taken
+    (None next to a yellow field); ``last``: the robot's previous route, reused when valid."""
     move = neighbour_yellow(local, pos, heading)
     if move is not None:
         dr, dc = DIRECTIONS[move]
-        return move, (pos[0] + dr, pos[1] + dc)
-    return nearest_yellow(local, pos)
+        return move, (pos[0] + dr, pos[1] + dc), None
+    route = route_to_yellow(local, pos, last)
+    if route is None:
+        return None
+    return _move_between(pos, route.cells[0]), route.cells[-1], route

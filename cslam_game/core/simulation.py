@@ -29,7 +29,7 @@ from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import overlap_conflicts
 from .pair_matching import PairMatcher
-from .planning import plan_thesis_target
+from .planning import Route, plan_thesis_target
 from .result import MergeRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turned_map
 from .sensing import sense
@@ -49,6 +49,8 @@ class Robot:
     trail: list[tuple[int, int]] = field(default_factory=list)
     #: the yellow field it heads for, in its group's frame (None: nothing to explore)
     target: tuple[int, int] | None = None
+    #: the thesis planner's last search path, reused while the map does not change
+    route: Route | None = None
     #: with the merge guard: the robot's own observations, in its own frame, and its pose there
     own: LocalMap | None = None
     own_pos: tuple[int, int] = (0, 0)
@@ -142,13 +144,22 @@ class Simulation:
         for group in self.groups:
             members = [self.robots[i] for i in group.members]
             if self.config.strategy == "thesis" or len(members) == 1:
-                plans = [plan_thesis_target(group.map, r.frame_pos, r.heading) for r in members]
-            else:
-                positions = [r.frame_pos for r in members]
-                plans = assign_targets(group.map, positions, [r.target for r in members])
+                for robot in members:
+                    moves[robot.index] = self._plan_thesis(group.map, robot)
+                continue
+            positions = [r.frame_pos for r in members]
+            plans = assign_targets(group.map, positions, [r.target for r in members])
             for robot, plan in zip(members, plans):
-                moves[robot.index], robot.target = plan if plan is not None else (None, None)
+                moves[robot.index], robot.target = plan
         return moves
+
+    def _plan_thesis(self, local: LocalMap, robot: Robot) -> Heading | None:
+        planned = plan_thesis_target(local, robot.frame_pos, robot.heading, robot.route)
+        if planned is None:
+            robot.target = robot.route = None
+            return None
+        move, robot.target, robot.route = planned
+        return move
 
     def _move(self, robot: Robot, move: Heading | None) -> None:
         """Move in the true world; a move into a true wall fails (sensing records the wall)."""
