@@ -80,15 +80,23 @@ class PairMatcher:
             if len(wa.rows) * len(wb.rows) * self.ws**2 > MAX_FULL:
                 return None
             return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
-        dirty_a = dirty_mask(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
-        dirty_b = dirty_mask(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
-        kept = seen.above[_clean(seen.above, a, b, wa, wb, dirty_a, dirty_b)]
-        ia, ib = np.flatnonzero(dirty_a), np.flatnonzero(~dirty_a)
-        jb = np.flatnonzero(dirty_b)
-        dirty_vs_all = _reindex(_reaching(wa, ia, wb, None, self.need), ia, None)
-        clean_vs_dirty = _reindex(_reaching(wa, ib, wb, jb, self.need), ib, jb)
-        fresh = np.concatenate([dirty_vs_all, clean_vs_dirty])
-        return np.concatenate([kept, _frames(fresh, wa, wb, a, b)])
+        ca = changes_since(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
+        cb = changes_since(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
+        kept = seen.above
+        if len(kept) and (ca.touched is not None or cb.touched is not None):
+            kept = kept[_unchanged(kept, a, b, ca, cb)]
+        fresh = []
+        if len(ca.index):
+            found = _reaching(wa, ca.index, wb, None, self.need)
+            fresh.append(_reindex(found, ca.index, None))
+        if len(cb.index):  # B's dirty windows against A's clean ones, scored from B's side
+            flipped = _reaching(wb, cb.index, wa, None, self.need)
+            if len(ca.index):
+                flipped = flipped[~ca.dirty[flipped[:, 1]]]
+            fresh.append(_reindex(flipped[:, [1, 0, 2]], None, cb.index))
+        if not fresh:
+            return kept
+        return np.concatenate([kept, *(_frames(pairs, wa, wb, a, b) for pairs in fresh)])
 
     def _best(self, above: np.ndarray, a: LocalMap, b: LocalMap) -> Match | None:
         if len(above) == 0:
@@ -101,14 +109,27 @@ class PairMatcher:
         return Match(int(top), self.ws, a_window, b_window)
 
 
-def dirty_mask(
+@dataclass(frozen=True)
+class Changes:
+    """What changed in a map since a comparison, seen from its current candidate windows."""
+
+    dirty: np.ndarray  #: per window: covers a changed cell or new extent
+    index: np.ndarray  #: the dirty windows' indices
+    touched: np.ndarray | None  #: the same flag for every window position; None: nothing changed
+
+
+def changes_since(
     local: LocalMap, cursor: int, old_bounds: tuple[int, int, int, int], windows: Windows, ws: int
-) -> np.ndarray:
-    """Per window of ``windows``: does it cover a cell changed since ``cursor``, or new extent?"""
-    if len(windows.rows) == 0:
-        return np.zeros(0, bool)
-    # every pair compared last step asks the same: keep the mask with this map version's windows
-    key = ("dirty", cursor, old_bounds)
+) -> Changes:
+    """The map's changes since log ``cursor`` and extent ``old_bounds``.
+
+    Cached with this map version's windows: every pair compared last step asks the same.
+    """
+    if (cursor, old_bounds) == (len(local.log), local.frame_bounds()):
+        return Changes(np.zeros(len(windows.rows), bool), np.zeros(0, np.intp), None)
+    if min(local.grid.shape) < ws:  # no window fits yet (nor did one before: maps only grow)
+        return Changes(np.zeros(0, bool), np.zeros(0, np.intp), None)
+    key = ("changes", cursor, old_bounds)
     cached = windows._onehot.get(key)
     if cached is not None:
         return cached
@@ -121,8 +142,8 @@ def dirty_mask(
         changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
     touched = box_sums(changed, ws) > 0
     dirty = touched[windows.rows, windows.cols]
-    windows._onehot[key] = dirty
-    return dirty
+    got = windows._onehot[key] = Changes(dirty, np.flatnonzero(dirty), touched)
+    return got
 
 
 def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
@@ -145,10 +166,11 @@ def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
     return np.stack([i, j, agree], axis=1)
 
 
-def _reindex(pairs: np.ndarray, ia: np.ndarray, jb: np.ndarray | None) -> np.ndarray:
-    """Map subset indices back to indices into the full window lists."""
+def _reindex(pairs: np.ndarray, ia: np.ndarray | None, jb: np.ndarray | None) -> np.ndarray:
+    """Map subset indices back to indices into the full window lists (None: already full)."""
     out = pairs.copy()
-    out[:, 0] = ia[pairs[:, 0]]
+    if ia is not None:
+        out[:, 0] = ia[pairs[:, 0]]
     if jb is not None:
         out[:, 1] = jb[pairs[:, 1]]
     return out
@@ -167,19 +189,14 @@ def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.nda
     )  # fmt: skip
 
 
-def _clean(above, a, b, wa, wb, dirty_a, dirty_b) -> np.ndarray:
-    """Which kept pairs have two clean windows (their score still holds)."""
-    if len(above) == 0:
-        return np.zeros(0, bool)
-    return ~(
-        _dirty_at(above[:, 0], above[:, 1], a, wa, dirty_a)
-        | _dirty_at(above[:, 2], above[:, 3], b, wb, dirty_b)
-    )
+def _unchanged(above, a: LocalMap, b: LocalMap, ca: Changes, cb: Changes) -> np.ndarray:
+    """Which kept pairs have two windows whose cells did not change (their score holds).
 
-
-def _dirty_at(rows, cols, local: LocalMap, windows: Windows, dirty: np.ndarray) -> np.ndarray:
-    """Dirty flags of windows given by frame top-left (a clean window is still a candidate)."""
-    h, w = local.grid.shape
-    image = np.ones((h, w), dtype=bool)  # not a candidate any more: its content changed
-    image[windows.rows, windows.cols] = dirty
-    return image[rows + local.origin[0], cols + local.origin[1]]
+    A kept window lay inside the map's old extent, so ``touched`` covers it.
+    """
+    same = np.ones(len(above), bool)
+    for (row, col), local, change in (((0, 1), a, ca), ((2, 3), b, cb)):
+        if change.touched is not None:
+            rows, cols = above[:, row] + local.origin[0], above[:, col] + local.origin[1]
+            same &= ~change.touched[rows, cols]
+    return same
