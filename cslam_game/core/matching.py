@@ -133,6 +133,8 @@ def agreement(x: Windows, y: Windows) -> np.ndarray:
     return x.onehot(channels) @ y.onehot(channels).T
 
 
+#: up to this many (window pair x cell) comparisons, score every pair exactly at once
+DIRECT_CELLS = 1 << 14
 #: exact scoring by gathering cells pays while fewer than this share of pairs pass the bound
 GATHER_SHARE = 0.15
 
@@ -145,6 +147,8 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 
     the rest are scored exactly by comparing their cells (or, when many pass, by
     the one-hot product), so the result is exact.
     """
+    if len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS:  # whole lists: cheap one-hot rows
+        return _pairs_scored(x, ia, y, jb, need)
     xc, yc = x.coarse(), y.coarse()
     xs, ys = x.cells, y.cells
     if ia is not None:
@@ -172,6 +176,16 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 
             out_j.append(j)
             out_s.append(agree.astype(np.intp))
     return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_s)
+
+
+def _pairs_scored(x: Windows, ia, y: Windows, jb, need: int):
+    """``pairs_at_least`` by one exact one-hot product: on few pairs, fewer numpy calls
+    (the bound's bookkeeping costs more than scoring every pair)."""
+    channels = max(x.channels(), y.channels())
+    xo, yo = x.onehot(channels), y.onehot(channels)
+    scores = (xo if ia is None else xo[ia]) @ (yo if jb is None else yo[jb]).T
+    i, j = np.nonzero(scores >= need)
+    return i, j, scores[i, j].astype(np.intp)
 
 
 def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:

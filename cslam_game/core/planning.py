@@ -42,7 +42,7 @@ def first_step_to_nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> Headi
 def nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> tuple[Heading, tuple[int, int]] | None:
     """BFS over known free cells to the nearest yellow field: (first move, that field)."""
     found = route_to_yellow(local, pos)
-    return None if found is None else (_move_between(pos, found.cells[0]), found.cells[-1])
+    return None if found is None else (found.first_move, found.target)
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,22 @@ class Route:
     uid: int
     version: int
     start: tuple[int, int]
-    cells: tuple[tuple[int, int], ...]  #: after ``start``, ending on the yellow field
+    moves: tuple[int, ...]  #: headings from ``start`` to the yellow field
+    target: tuple[int, int]
+
+    @property
+    def first_move(self) -> Heading:
+        return HEADINGS[self.moves[0]]
+
+    @property
+    def cells(self) -> tuple[tuple[int, int], ...]:
+        """The cells after ``start``, ending on the yellow field."""
+        out, (r, c) = [], self.start
+        for move in self.moves:
+            dr, dc = DIRECTIONS[move]
+            r, c = r + dr, c + dc
+            out.append((r, c))
+        return tuple(out)
 
     def rest_from(self, local: LocalMap, pos: tuple[int, int]) -> Route | None:
         """This route continued from ``pos`` (its start or next cell), if the map is unchanged."""
@@ -67,8 +82,9 @@ class Route:
             return None
         if pos == self.start:
             return self
-        if pos == self.cells[0] and len(self.cells) > 1:
-            return Route(self.uid, self.version, pos, self.cells[1:])
+        dr, dc = DIRECTIONS[self.moves[0]]
+        if pos == (self.start[0] + dr, self.start[1] + dc) and len(self.moves) > 1:
+            return Route(self.uid, self.version, pos, self.moves[1:], self.target)
         return None
 
 
@@ -84,39 +100,35 @@ def route_to_yellow(
     r, c = pos[0] + local.origin[0] + 1, pos[1] + local.origin[1] + 1
     if not (0 < r < len(flat) // width - 1 and 0 < c < width - 1):
         return None
-    start = r * width + c
     seen = bytearray(blocked)  # walls and unknown cells are never entered
-    seen[start] = 1
-    queue, back = [start], [-1]
-    deltas = (-width, 1, width, -1)  # N, E, S, W
+    seen[r * width + c] = 1
+    queue, back, came = [r * width + c], [-1], [-1]  # cell, queue index it came from, move
+    deltas = tuple(enumerate((-width, 1, width, -1)))  # N, E, S, W
     i = 0
     while i < len(queue):
         cell = queue[i]
-        for delta in deltas:
+        for move, delta in deltas:
             nxt = cell + delta
             if seen[nxt]:
                 continue
             seen[nxt] = 1
             queue.append(nxt)
             back.append(i)
+            came.append(move)
             if flat[nxt] == YELLOW:
-                return _route(local, pos, queue, back, width)
+                return _route(local, pos, back, came, _frame_cell(local, nxt, width))
         i += 1
     return None
 
 
-def _route(local: LocalMap, pos, queue: list[int], back: list[int], width: int) -> Route:
+def _route(local: LocalMap, pos, back: list[int], came: list[int], target) -> Route:
     """Follow the search's back links from the last queued cell to the start."""
-    cells = []
-    k = len(queue) - 1
-    while back[k] >= 0:
-        cells.append(_frame_cell(local, queue[k], width))
+    moves = []
+    k = len(back) - 1
+    while k > 0:
+        moves.append(came[k])
         k = back[k]
-    return Route(local.uid, local.version, pos, tuple(reversed(cells)))
-
-
-def _move_between(a: tuple[int, int], b: tuple[int, int]) -> Heading:
-    return HEADINGS[DIRECTIONS.index((b[0] - a[0], b[1] - a[1]))]
+    return Route(local.uid, local.version, pos, tuple(reversed(moves)), target)
 
 
 def yellow_distances(
@@ -189,4 +201,4 @@ def plan_thesis_target(
     route = route_to_yellow(local, pos, last)
     if route is None:
         return None
-    return _move_between(pos, route.cells[0]), route.cells[-1], route
+    return route.first_move, route.target, route
