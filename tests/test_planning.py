@@ -210,3 +210,19 @@ def test_reused_route_equals_a_fresh_search_until_the_map_changes(seed, h, w):
     again = route_to_yellow(m, pos, route)
     fresh = route_to_yellow(m, pos)
     assert (again is None and fresh is None) or again.cells == fresh.cells
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.integers(-6, 6), st.integers(-6, 6), st.sampled_from([WALL, YELLOW, 0, 4]))
+    )
+)
+def test_search_grid_kept_current_by_writes_equals_a_rebuilt_one(writes):
+    m = LocalMap.initial()
+    m.padded_flat()  # built before the writes: every write must update it (or drop it on growth)
+    for row, col, code in writes:
+        m.set(row, col, code)
+        m.padded_flat()
+    fresh = LocalMap(m.grid.copy(), m.origin)
+    assert m.padded_flat() == fresh.padded_flat()

@@ -49,7 +49,8 @@ class LocalMap:
         self.uid = next(_ids)
         #: frame cells in the order they were written: lets matchers re-examine only what changed
         self.log: list[tuple[int, int]] = []
-        self._flat: tuple[int, list[int], bytes] | None = None
+        #: padded codes and not-walkable flags for searches, kept up to date by ``set``
+        self._flat: tuple[list[int], bytearray] | None = None
 
     @classmethod
     def initial(cls) -> LocalMap:
@@ -87,6 +88,10 @@ class LocalMap:
         if old == code:
             return
         self.grid[r, c] = code
+        if self._flat is not None:
+            index = (r + 1) * (self.grid.shape[1] + 2) + c + 1
+            self._flat[0][index] = code
+            self._flat[1][index] = code != YELLOW and code < 0
         self.yellow += (code == YELLOW) - (old == YELLOW)
         self.version += 1
         self.log.append((row, col))
@@ -100,21 +105,23 @@ class LocalMap:
         self.grid = grid
         self.origin = (-ntop, -nleft)
         self.version += 1
+        self._flat = None
 
-    def padded_flat(self) -> tuple[list[int], int, bytes]:
+    def padded_flat(self) -> tuple[list[int], int, bytearray]:
         """The grid with a one-cell unknown border, flat: codes, row width, and not-walkable flags.
 
-        Cached per version, so searches read Python ints with no bounds checks and
-        start from a copy of the flags (walls and unknown cells count as seen).
+        Searches read Python ints with no bounds checks and start from a copy of
+        the flags (walls and unknown cells count as seen). Built once per extent;
+        ``set`` keeps it current, so a search costs no numpy call.
         """
-        if self._flat is None or self._flat[0] != self.version:
+        if self._flat is None:
             h, w = self.grid.shape
             padded = np.full((h + 2, w + 2), UNKNOWN, dtype=np.int8)
             padded[1:-1, 1:-1] = self.grid  # (np.pad costs more than the search itself)
             padded = padded.ravel()
-            blocked = ((padded != YELLOW) & (padded < 0)).astype(np.uint8).tobytes()
-            self._flat = (self.version, padded.tolist(), blocked)
-        return self._flat[1], self.grid.shape[1] + 2, self._flat[2]
+            blocked = bytearray(((padded != YELLOW) & (padded < 0)).astype(np.uint8).tobytes())
+            self._flat = (padded.tolist(), blocked)
+        return self._flat[0], self.grid.shape[1] + 2, self._flat[1]
 
     def known_cells(self) -> int:
         return int(np.count_nonzero(self.grid != UNKNOWN))
