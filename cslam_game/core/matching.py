@@ -17,6 +17,7 @@ the per-code indicator images.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
@@ -197,9 +198,14 @@ def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
         return Windows(none, none, np.zeros((0, ws * ws), np.int8), ws, need)
     counts = box_sums(informative, ws)
     rows, cols = np.nonzero(counts >= max(need, 1))
-    offsets = (np.arange(ws)[:, None] * w + np.arange(ws)[None, :]).ravel()
-    cells = grid.ravel()[(rows * w + cols)[:, None] + offsets]
+    cells = grid.ravel()[(rows * w + cols)[:, None] + _window_offsets(ws, w)]
     return Windows(rows, cols, cells, ws, need)
+
+
+@lru_cache(maxsize=64)
+def _window_offsets(ws: int, width: int) -> np.ndarray:
+    """Flat offsets of a window's cells from its top-left cell, in a grid of ``width``."""
+    return (np.arange(ws)[:, None] * width + np.arange(ws)[None, :]).ravel()
 
 
 def best_match(
