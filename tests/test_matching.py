@@ -61,13 +61,18 @@ def test_best_match_equals_reference(pair, path):
 
 
 @settings(max_examples=150, deadline=None)
-@given(map_pairs(), st.floats(0, 100))
-def test_thresholded_match_equals_reference_above_ap(pair, ap):
+@given(map_pairs(), st.floats(0, 100), st.sampled_from([0, 10**12]))
+def test_thresholded_match_equals_reference_above_ap(pair, ap, direct_cells):
+    """Both ways of scoring window pairs: packed bound then cells, or one exact product."""
     a, b, ws = pair
     need = required_agree(ap, ws)
     ref = reference_best_match(a.tolist(), b.tolist(), ws)
     expected = ref if ref is not None and 100 * ref[0] >= ap * ws * ws else None
-    assert as_tuple(best_match(a, b, ws, need)) == expected
+    old, matching.DIRECT_CELLS = matching.DIRECT_CELLS, direct_cells
+    try:
+        assert as_tuple(best_match(a, b, ws, need)) == expected
+    finally:
+        matching.DIRECT_CELLS = old
 
 
 def test_larger_maps_use_pruned_paths_and_agree():
@@ -106,3 +111,23 @@ def test_required_agree(ap, ws, need):
     assert required_agree(ap, ws) == need
     assert 100 * need >= ap * ws * ws
     assert need == 0 or 100 * (need - 1) < ap * ws * ws
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 12))
+def test_packed_bound_counts_walls_on_walls_and_landmarks_on_landmarks(seed, ws):
+    """The bound the matcher prunes with, against a count cell by cell (any WS, 1-5 words)."""
+    rng = np.random.default_rng(seed)
+    codes = [UNKNOWN, YELLOW, WALL, 0, 1, 9]
+    x = rng.choice(codes, size=(7, ws * ws)).astype(np.int8)
+    y = rng.choice(codes, size=(5, ws * ws)).astype(np.int8)
+    none = np.zeros(0, np.intp)
+    wx = matching.Windows(none, none, x, ws, 0)
+    wy = matching.Windows(none, none, y, ws, 0)
+    bound = matching._common_bits(wx.bits(), wy.bits())
+    for i in range(len(x)):
+        for j in range(len(y)):
+            walls = np.sum((x[i] == WALL) & (y[j] == WALL))
+            landmarks = np.sum((x[i] >= 0) & (y[j] >= 0))
+            agree = np.sum((x[i] == y[j]) & (x[i] >= WALL))
+            assert bound[i, j] == walls + landmarks >= agree

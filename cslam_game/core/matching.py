@@ -99,17 +99,21 @@ class Windows:
             got = self._onehot["channels"] = int(self.cells.max(initial=0)) + 2
         return got
 
-    def coarse(self) -> np.ndarray:
-        """(n, 2 x ws²) float32: per cell 'is a wall' and 'is a landmark' (cached).
+    def bits(self) -> np.ndarray:
+        """(n, words) uint64: per cell 'is a wall' and 'is a landmark' bits, packed (cached).
 
         Two windows agree on a cell only if both are walls or both landmarks, so
-        the dot product of two coarse rows bounds their agreement from above.
+        the number of common set bits of two rows bounds their agreement from
+        above; AND and a popcount give it for many pairs in two vector operations.
         """
-        got = self._onehot.get("coarse")
+        got = self._onehot.get("bits")
         if got is None:
-            both = np.stack([self.cells == WALL, self.cells >= 0], axis=2)
-            got = both.reshape(len(self.cells), 2 * self.cells.shape[1]).astype(np.float32)
-            self._onehot["coarse"] = got
+            flags = np.concatenate([self.cells == WALL, self.cells >= 0], axis=1)
+            packed = np.packbits(flags, axis=1, bitorder="little")
+            words = -(-packed.shape[1] // 8)
+            padded = np.zeros((len(packed), 8 * words), np.uint8)
+            padded[:, : packed.shape[1]] = packed
+            got = self._onehot["bits"] = padded.view(np.uint64)
         return got
 
 
@@ -144,25 +148,25 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 
     """Window pairs agreeing on at least ``need`` >= 1 cells: (i, j, agree), row-major.
 
     ``ia``/``jb`` select subsets (None: all); i and j index the subsets. The wall /
-    landmark bound (``Windows.coarse``, 2 channels) discards most pairs cheaply;
+    landmark bound (``Windows.bits``) discards most pairs cheaply;
     the rest are scored exactly by comparing their cells (or, when many pass, by
     the one-hot product), so the result is exact.
     """
     if len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS:  # whole lists: cheap one-hot rows
         return _pairs_scored(x, ia, y, jb, need)
-    xc, yc = x.coarse(), y.coarse()
+    xb, yb = x.bits(), y.bits()
     xs, ys = x.cells, y.cells
     if ia is not None:
-        xc, xs = xc[ia], xs[ia]
+        xb, xs = xb[ia], xs[ia]
     if jb is not None:
-        yc, ys = yc[jb], ys[jb]
+        yb, ys = yb[jb], ys[jb]
     out_i, out_j, out_s = [np.zeros(0, np.intp)], [np.zeros(0, np.intp)], [np.zeros(0, np.intp)]
     if len(xs) and len(ys):
-        step = max(1, block // (4 * len(ys)))
+        step = max(1, block // (8 * len(ys) * xb.shape[1]))  # bytes of the AND image
         channels = max(x.channels(), y.channels())
         for start in range(0, len(xs), step):
             stop = min(start + step, len(xs))
-            i, j = np.nonzero(xc[start:stop] @ yc.T >= need)
+            i, j = np.nonzero(_common_bits(xb[start:stop], yb) >= need)
             if len(i) > GATHER_SHARE * (stop - start) * len(ys):
                 xo = onehot(xs[start:stop], channels)
                 scores = xo @ onehot(ys, channels).T
@@ -177,6 +181,16 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 
             out_j.append(j)
             out_s.append(agree.astype(np.intp))
     return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_s)
+
+
+def _common_bits(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """(len(x), len(y)) counts of set bits two packed rows share."""
+    common = np.bitwise_count(x[:, None, 0] & y[None, :, 0])  # uint8: up to 64 per word
+    if x.shape[1] > 1:
+        common = common.astype(np.int32)
+    for word in range(1, x.shape[1]):
+        common += np.bitwise_count(x[:, None, word] & y[None, :, word])
+    return common
 
 
 def _pairs_scored(x: Windows, ia, y: Windows, jb, need: int):
