@@ -195,7 +195,7 @@ def test_route_is_a_shortest_path_to_the_nearest_yellow(seed, h, w):
 
 @settings(max_examples=100, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(3, 12), st.integers(3, 12))
-def test_reused_route_equals_a_fresh_search_until_the_map_changes(seed, h, w):
+def test_reused_route_equals_a_fresh_search_while_the_map_is_unchanged(seed, h, w):
     _, _, m = random_local_map(seed, h, w)
     route = route_to_yellow(m, (0, 0))
     assume(route is not None)
@@ -204,12 +204,31 @@ def test_reused_route_equals_a_fresh_search_until_the_map_changes(seed, h, w):
         assert reused is not None and reused.uid == m.uid
         assert reused.cells == route_to_yellow(m, pos).cells
         route = reused
-    # a change to the map (here: the goal turns into a wall) invalidates the route
-    m.set(*route.cells[-1], WALL)
-    pos = route.start
-    again = route_to_yellow(m, pos, route)
-    fresh = route_to_yellow(m, pos)
-    assert (again is None and fresh is None) or again.cells == fresh.cells
+
+
+CHANGES = st.lists(
+    st.tuples(
+        st.integers(-3, 14), st.integers(-3, 14), st.sampled_from([UNKNOWN, WALL, YELLOW, 0, 3])
+    ),
+    max_size=6,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 12), st.integers(3, 12), CHANGES, st.booleans())
+def test_a_route_reused_after_changes_is_what_a_fresh_search_finds(seed, h, w, changes, moved):
+    """Whatever cells change (opened, closed, near or far), a reused route is a fresh one."""
+    _, _, m = random_local_map(seed, h, w)
+    route = route_to_yellow(m, (0, 0))
+    assume(route is not None and len(route.moves) > 1)
+    pos = route.cells[0] if moved else route.start
+    for row, col, code in changes:
+        if (row, col) != pos:  # the robot's own cell stays visited
+            m.set(row, col, code)
+    reused, fresh = route_to_yellow(m, pos, route), route_to_yellow(m, pos)
+    assert (reused is None) == (fresh is None)
+    if fresh is not None:
+        assert (reused.cells, reused.target) == (fresh.cells, fresh.target)
 
 
 @settings(max_examples=60, deadline=None)

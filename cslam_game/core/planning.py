@@ -47,17 +47,20 @@ def nearest_yellow(local: LocalMap, pos: tuple[int, int]) -> tuple[Heading, tupl
 
 @dataclass(frozen=True)
 class Route:
-    """The path the last search gave a robot, valid while its map keeps that uid and version.
+    """The path the last search gave a robot, reused while no change to its map can alter it.
 
     Why it can be reused: the BFS (FIFO, neighbours N, E, S, W) path to the first
     yellow field it finds is the lexicographically first shortest path to any
-    yellow field, so every suffix of it is that path from its own first cell. A
-    robot walking back through explored alleys senses nothing new, its map stays
-    the same version, and the next step's search would return the rest of this path.
+    yellow field, so every suffix of it is that path from its own first cell.
+    Only a change that opens a cell can make a shorter or earlier path: a path
+    through a newly opened cell is at least as long as the Manhattan distance to
+    it. Closing cells off the route, or a yellow field elsewhere being visited,
+    only removes competitors. So the route stands while every cell written since
+    it was found is off the route and either closed or farther than its length.
     """
 
     uid: int
-    version: int
+    cursor: int  #: the map's change log length when the route was last checked
     start: tuple[int, int]
     moves: tuple[int, ...]  #: headings from ``start`` to the yellow field
     target: tuple[int, int]
@@ -77,15 +80,36 @@ class Route:
         return tuple(out)
 
     def rest_from(self, local: LocalMap, pos: tuple[int, int]) -> Route | None:
-        """This route continued from ``pos`` (its start or next cell), if the map is unchanged."""
-        if (self.uid, self.version) != (local.uid, local.version):
+        """This route continued from ``pos`` (its start or next cell), if it still stands."""
+        if self.uid != local.uid:
             return None
         if pos == self.start:
-            return self
-        dr, dc = DIRECTIONS[self.moves[0]]
-        if pos == (self.start[0] + dr, self.start[1] + dc) and len(self.moves) > 1:
-            return Route(self.uid, self.version, pos, self.moves[1:], self.target)
-        return None
+            rest = self
+        else:
+            dr, dc = DIRECTIONS[self.moves[0]]
+            if pos != (self.start[0] + dr, self.start[1] + dc) or len(self.moves) == 1:
+                return None
+            rest = Route(self.uid, self.cursor, pos, self.moves[1:], self.target)
+        if len(local.log) == self.cursor:
+            return rest
+        if not rest._stands(local):
+            return None
+        return Route(self.uid, len(local.log), rest.start, rest.moves, rest.target)
+
+    def _stands(self, local: LocalMap) -> bool:
+        """No cell written since ``cursor`` can change this route (see the class)."""
+        reach = len(self.moves)
+        route = None
+        for row, col in local.log[self.cursor :]:
+            if abs(row - self.start[0]) + abs(col - self.start[1]) > reach:
+                continue
+            code = local.get(row, col)
+            if code == YELLOW or code >= 0:  # open: may shorten or precede the route
+                return False
+            route = set(self.cells) if route is None else route
+            if (row, col) in route:  # a route cell closed
+                return False
+        return True
 
 
 def route_to_yellow(
@@ -128,7 +152,7 @@ def _route(local: LocalMap, pos, back: list[int], came: list[int], target) -> Ro
     while k > 0:
         moves.append(came[k])
         k = back[k]
-    return Route(local.uid, local.version, pos, tuple(reversed(moves)), target)
+    return Route(local.uid, len(local.log), pos, tuple(reversed(moves)), target)
 
 
 def yellow_distances(
