@@ -8,7 +8,7 @@ from cslam_game.core import guard
 from cslam_game.core.landmarks import table
 from cslam_game.core.local_map import YELLOW, LocalMap
 from cslam_game.core.matching import best_match, candidate_windows, required_agree
-from cslam_game.core.pair_matching import _frames, pairs_reaching
+from cslam_game.core.pair_matching import PairMatcher
 from cslam_game.core.sensing import sense
 from tests.helpers import assert_map_matches_truth, force_wrong_merge, world
 from tests.test_simulation import SMALL
@@ -71,7 +71,7 @@ def test_guard_refuses_an_ambiguous_match_on_a_periodic_map():
     b = explored(PERIODIC, [(3, c) for c in range(4, 12)], (3, 4))
     ws, need = 3, required_agree(60, 3)
     wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
-    pairs = _frames(pairs_reaching(wa.cells, wb.cells, need), wa, wb, a, b)
+    pairs = PairMatcher(ws, need).pairs_above(a, b, wa, wb)
     assert len(guard.candidates(pairs)) >= 2  # several translations reach AP
     thesis = best_match(a.grid, b.grid, ws, need)
     assert thesis is not None  # the thesis would merge at its best window pair
@@ -84,7 +84,7 @@ def test_guard_accepts_a_clear_match():
     b = explored(SMALL, [(3, 7), (3, 6), (3, 5), (2, 5), (1, 5), (1, 4), (2, 7), (1, 7)], (3, 7))
     ws, need = 3, required_agree(60, 3)
     wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
-    pairs = _frames(pairs_reaching(wa.cells, wb.cells, need), wa, wb, a, b)
+    pairs = PairMatcher(ws, need).pairs_above(a, b, wa, wb)
     assert guard.choose(a, b, ws, pairs).offset == (2, 6)  # start (3, 7) minus start (1, 1)
 
 

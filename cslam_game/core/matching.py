@@ -92,6 +92,22 @@ class Windows:
             got = self._onehot[channels] = onehot(self.cells, channels)
         return got
 
+    def sure(self) -> np.ndarray:
+        """The cells with unknown and yellow made ``NEVER`` (cached): then equality is agreement."""
+        got = self._onehot.get("sure")
+        if got is None:
+            got = self._onehot["sure"] = np.where(self.cells >= WALL, self.cells, NEVER)
+        return got
+
+    def frame(self, origin: tuple[int, int]) -> np.ndarray:
+        """(n, 2) the windows' top-left cells in frame coordinates of a map at ``origin``."""
+        key = ("frame", origin)
+        got = self._onehot.get(key)
+        if got is None:
+            got = np.stack([self.rows - origin[0], self.cols - origin[1]], axis=1)
+            self._onehot[key] = got
+        return got
+
     def channels(self) -> int:
         """One-hot channels this list needs: wall and landmark values 0 .. max."""
         got = self._onehot.get("channels")
@@ -148,39 +164,43 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 
     """Window pairs agreeing on at least ``need`` >= 1 cells: (i, j, agree), row-major.
 
     ``ia``/``jb`` select subsets (None: all); i and j index the subsets. The wall /
-    landmark bound (``Windows.bits``) discards most pairs cheaply;
-    the rest are scored exactly by comparing their cells (or, when many pass, by
-    the one-hot product), so the result is exact.
+    landmark bound (``Windows.bits``) discards most pairs cheaply; the rest are
+    scored exactly by comparing their cells (or, when many pass, by the one-hot
+    product), so the result is exact.
     """
     if len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS:  # whole lists: cheap one-hot rows
         return _pairs_scored(x, ia, y, jb, need)
-    xb, yb = x.bits(), y.bits()
-    xs, ys = x.cells, y.cells
-    if ia is not None:
-        xb, xs = xb[ia], xs[ia]
-    if jb is not None:
-        yb, ys = yb[jb], ys[jb]
-    out_i, out_j, out_s = [np.zeros(0, np.intp)], [np.zeros(0, np.intp)], [np.zeros(0, np.intp)]
-    if len(xs) and len(ys):
-        step = max(1, block // (8 * len(ys) * xb.shape[1]))  # bytes of the AND image
-        channels = max(x.channels(), y.channels())
-        for start in range(0, len(xs), step):
-            stop = min(start + step, len(xs))
-            i, j = np.nonzero(_common_bits(xb[start:stop], yb) >= need)
-            if len(i) > GATHER_SHARE * (stop - start) * len(ys):
-                xo = onehot(xs[start:stop], channels)
-                scores = xo @ onehot(ys, channels).T
-                i, j = np.nonzero(scores >= need)
-                agree = scores[i, j].astype(np.intp)
-            else:
-                a = xs[start + i]
-                agree = ((a == ys[j]) & (a >= WALL)).sum(axis=1)
-                keep = agree >= need
-                i, j, agree = i[keep], j[keep], agree[keep]
-            out_i.append(i + start)
-            out_j.append(j)
-            out_s.append(agree.astype(np.intp))
-    return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_s)
+    xb, xs = (x.bits(), x.sure()) if ia is None else (x.bits()[ia], x.sure()[ia])
+    yb, ys = (y.bits(), y.cells) if jb is None else (y.bits()[jb], y.cells[jb])
+    if not len(xs) or not len(ys):
+        return _NO_PAIRS
+    channels = max(x.channels(), y.channels())
+    step = max(1, block // (8 * len(ys) * xb.shape[1]))  # bytes of the AND image
+    if len(xs) <= step:
+        return _block_pairs(xb, xs, yb, ys, need, channels)
+    parts = [
+        _block_pairs(xb[start : start + step], xs[start : start + step], yb, ys, need, channels)
+        for start in range(0, len(xs), step)
+    ]
+    i = np.concatenate([part[0] + start for part, start in zip(parts, range(0, len(xs), step))])
+    return i, np.concatenate([part[1] for part in parts]), np.concatenate([p[2] for p in parts])
+
+
+_NO_PAIRS = (np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0, np.intp))
+
+
+def _block_pairs(xb, xs, yb, ys, need: int, channels: int):
+    """One block of ``pairs_at_least``: ``xs`` are sure cells (see ``Windows.sure``)."""
+    i, j = np.nonzero(_common_bits(xb, yb) >= need)
+    if len(i) == 0:
+        return _NO_PAIRS
+    if len(i) > GATHER_SHARE * len(xs) * len(ys):
+        scores = onehot(xs, channels) @ onehot(ys, channels).T
+        i, j = np.nonzero(scores >= need)
+        return i, j, scores[i, j].astype(np.intp)
+    agree = (xs[i] == ys[j]).sum(axis=1)
+    keep = np.flatnonzero(agree >= need)
+    return i[keep], j[keep], agree[keep]
 
 
 def _common_bits(x: np.ndarray, y: np.ndarray) -> np.ndarray:

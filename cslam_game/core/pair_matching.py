@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .local_map import WALL, LocalMap
+from .local_map import LocalMap
 from .matching import Match, Windows, best_match, box_sums, pairs_at_least
 
 #: (window x window x cell) comparisons per block
@@ -69,7 +69,12 @@ class PairMatcher:
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             if (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log)):
                 return seen.above
-        return _frames(pairs_reaching(wa.cells, wb.cells, self.need), wa, wb, a, b)
+        return self._listed(a, b, wa, wb)
+
+    def _listed(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
+        """Every window pair reaching AP, listed from scratch."""
+        i, j, agree = pairs_at_least(wa, None, wb, None, max(self.need, 1), BLOCK)
+        return _kept_rows(wa, i, wb, j, agree, a, b)
 
     def _update(self, a, b, wa, wb) -> np.ndarray | None:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
@@ -79,24 +84,26 @@ class PairMatcher:
         if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
             if len(wa.rows) * len(wb.rows) * self.ws**2 > MAX_FULL:
                 return None
-            return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
+            return self._listed(a, b, wa, wb)
         ca = changes_since(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
         cb = changes_since(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
         kept = seen.above
         if len(kept) and (ca.touched is not None or cb.touched is not None):
             kept = kept[_unchanged(kept, a, b, ca, cb)]
-        fresh = []
-        if len(ca.index):
-            found = _reaching(wa, ca.index, wb, None, self.need)
-            fresh.append(_reindex(found, ca.index, None))
-        if len(cb.index):  # B's dirty windows against A's clean ones, scored from B's side
-            flipped = _reaching(wb, cb.index, wa, None, self.need)
-            if len(ca.index):
-                flipped = flipped[~ca.dirty[flipped[:, 1]]]
-            fresh.append(_reindex(flipped[:, [1, 0, 2]], None, cb.index))
-        if not fresh:
+        if not len(ca.index) and not len(cb.index):
             return kept
-        return np.concatenate([kept, *(_frames(pairs, wa, wb, a, b) for pairs in fresh)])
+        parts = [kept]
+        need = max(self.need, 1)
+        if len(ca.index):  # A's dirty windows against all of B's
+            i, j, agree = pairs_at_least(wa, ca.index, wb, None, need, BLOCK)
+            parts.append(_kept_rows(wa, ca.index[i], wb, j, agree, a, b))
+        if len(cb.index):  # B's dirty windows against A's clean ones, scored from B's side
+            j, i, agree = pairs_at_least(wb, cb.index, wa, None, need, BLOCK)
+            if len(ca.index):
+                clean = np.flatnonzero(~ca.dirty[i])
+                i, j, agree = i[clean], j[clean], agree[clean]
+            parts.append(_kept_rows(wa, i, wb, cb.index[j], agree, a, b))
+        return np.concatenate(parts)
 
     def _best(self, above: np.ndarray, a: LocalMap, b: LocalMap) -> Match | None:
         if len(above) == 0:
@@ -146,47 +153,9 @@ def changes_since(
     return got
 
 
-def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
-    """(n, 3) rows: index into x, index into y, agreeing cells, for pairs agreeing on >= need."""
-    found = [np.zeros((0, 3), np.intp)]
-    if len(x) and len(y):
-        step = max(1, BLOCK // (len(y) * x.shape[1]))
-        for start in range(0, len(x), step):
-            part = x[start : start + step]
-            agree = (part[:, None, :] == y[None, :, :]) & (part >= WALL)[:, None, :]
-            scores = agree.sum(axis=2, dtype=np.int32)
-            i, j = np.nonzero(scores >= max(need, 1))
-            found.append(np.stack([i + start, j, scores[i, j]], axis=1))
-    return np.concatenate(found)
-
-
-def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
-    """``pairs_reaching`` on subsets of two window lists (None: all), bound first."""
-    i, j, agree = pairs_at_least(wa, ia, wb, jb, max(need, 1), BLOCK)
-    return np.stack([i, j, agree], axis=1)
-
-
-def _reindex(pairs: np.ndarray, ia: np.ndarray | None, jb: np.ndarray | None) -> np.ndarray:
-    """Map subset indices back to indices into the full window lists (None: already full)."""
-    out = pairs.copy()
-    if ia is not None:
-        out[:, 0] = ia[pairs[:, 0]]
-    if jb is not None:
-        out[:, 1] = jb[pairs[:, 1]]
-    return out
-
-
-def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.ndarray:
-    """Window index pairs -> frame coordinates of both windows, with the score."""
-    i, j = pairs[:, 0], pairs[:, 1]
-    return np.stack(
-        [
-            wa.rows[i] - a.origin[0], wa.cols[i] - a.origin[1],
-            wb.rows[j] - b.origin[0], wb.cols[j] - b.origin[1],
-            pairs[:, 2],
-        ],
-        axis=1,
-    )  # fmt: skip
+def _kept_rows(wa: Windows, i, wb: Windows, j, agree, a: LocalMap, b: LocalMap) -> np.ndarray:
+    """Window index pairs -> rows of (A frame row, col, B frame row, col, agreeing)."""
+    return np.concatenate([wa.frame(a.origin)[i], wb.frame(b.origin)[j], agree[:, None]], axis=1)
 
 
 def _unchanged(above, a: LocalMap, b: LocalMap, ca: Changes, cb: Changes) -> np.ndarray:
