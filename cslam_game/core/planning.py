@@ -126,32 +126,33 @@ def route_to_yellow(
         return None
     seen = bytearray(blocked)  # walls and unknown cells are never entered
     seen[r * width + c] = 1
-    queue, back, came = [r * width + c], [-1], [-1]  # cell, queue index it came from, move
-    deltas = tuple(enumerate((-width, 1, width, -1)))  # N, E, S, W
+    queue, back = [r * width + c], [-1]  # cells, and the queue index each came from
+    deltas = (-width, 1, width, -1)  # N, E, S, W
     i = 0
     while i < len(queue):
         cell = queue[i]
-        for move, delta in deltas:
+        for delta in deltas:
             nxt = cell + delta
             if seen[nxt]:
                 continue
             seen[nxt] = 1
             queue.append(nxt)
             back.append(i)
-            came.append(move)
             if flat[nxt] == YELLOW:
-                return _route(local, pos, back, came, _frame_cell(local, nxt, width))
+                return _route(local, pos, queue, back, width)
         i += 1
     return None
 
 
-def _route(local: LocalMap, pos, back: list[int], came: list[int], target) -> Route:
+def _route(local: LocalMap, pos, queue: list[int], back: list[int], width: int) -> Route:
     """Follow the search's back links from the last queued cell to the start."""
+    move_of = {-width: 0, 1: 1, width: 2, -1: 3}
     moves = []
-    k = len(back) - 1
+    k = len(queue) - 1
     while k > 0:
-        moves.append(came[k])
+        moves.append(move_of[queue[k] - queue[back[k]]])
         k = back[k]
+    target = _frame_cell(local, queue[-1], width)
     return Route(local.uid, len(local.log), pos, tuple(reversed(moves)), target)
 
 
