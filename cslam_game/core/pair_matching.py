@@ -7,7 +7,9 @@ it scored last time. We therefore keep, per pair of maps, every window pair
 that reached AP at the last comparison (in frame coordinates, which do not move
 when a map grows); the next comparison keeps the clean ones and scores only the
 pairs with a dirty window. The best of that complete list is SPEC's best, so
-the result is always exactly the full matcher's.
+the result is always exactly the full matcher's. A comparison may be skipped
+(no candidate windows, no radio link): the next one then looks at every change
+since the last one it made, so it stays exact.
 """
 
 from __future__ import annotations

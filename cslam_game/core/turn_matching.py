@@ -47,6 +47,8 @@ class TurnMatcher:
     def match(
         self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, cache: TurnCache
     ) -> TurnMatch | None:
+        if not len(wa.rows) or not len(wb.rows):  # no window can reach AP in any turn
+            return None  # (the incremental matchers' states stay valid: see PairMatcher)
         found = []
         for k in self.turns:
             b_k, wb_k = cache.get(b, wb, k)
