@@ -4,8 +4,10 @@
 
 1. exact vectorized matcher vs the plain-loop reference (tests/reference.py) on
    20x20 and 60x60 partially known maps, and the ratio, measured in this run;
-2. median wall time of a 5-robot run on the ~100-cell maps (targets <= 10 ms);
+2. median time of a 5-robot run on the ~100-cell maps (target <= 10 ms);
 3. time per step of a 5-robot run on maze61 (target <= 0.2 ms).
+Run times are this process's CPU time (wall time beside it): on a shared machine
+wall time mostly measures the neighbours.
 The plain loop takes minutes at 60x60, so there it runs over the first rows of
 A's windows and is scaled by the number of rows (its work per row is uniform).
 """
@@ -74,31 +76,35 @@ def bench_matcher(side: int, ws: int, rows: int | None) -> None:
 
 
 def bench_small_runs(seeds: int) -> None:
-    times = []
+    cpu, wall = [], []
     for name in ["map1", "map2", "map3", "map4", "map5"]:
         world = load_map(resolve_map(name))
         for seed in range(seeds):
-            t0 = time.perf_counter()
+            c0, t0 = time.process_time(), time.perf_counter()
             Simulation(SimConfig(map=world, robots=5, seed=seed)).run()
-            times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+            wall.append(time.perf_counter() - t0)
     print(
-        f"5-robot run on map1-map5 (~100 cells), {len(times)} runs: median "
-        f"{statistics.median(times) * 1e3:.2f} ms, mean {statistics.mean(times) * 1e3:.2f} ms "
-        f"(target <= 10 ms; the thesis reports 3-39 s per run)"
+        f"5-robot run on map1-map5 (~100 cells), {len(cpu)} runs: median "
+        f"{statistics.median(cpu) * 1e3:.2f} ms CPU, mean {statistics.mean(cpu) * 1e3:.2f} ms "
+        f"(wall median {statistics.median(wall) * 1e3:.2f} ms; target <= 10 ms; "
+        f"the thesis reports 3-39 s per run)"
     )
 
 
 def bench_large_steps(seeds: int) -> None:
     world = load_map(resolve_map("maze61"))
-    total, steps = 0.0, 0
+    cpu, wall, steps = 0.0, 0.0, 0
     for seed in range(seeds):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         result = Simulation(SimConfig(map=world, robots=5, seed=seed)).run()
-        total += time.perf_counter() - t0
+        cpu += time.process_time() - c0
+        wall += time.perf_counter() - t0
         steps += result.steps
     print(
         f"5-robot run on maze61 ({world.free_cells} free cells), {seeds} runs, {steps} steps: "
-        f"{total / steps * 1e3:.3f} ms per step (target <= 0.2 ms)"
+        f"{cpu / steps * 1e3:.3f} ms CPU per step (wall {wall / steps * 1e3:.3f}; "
+        f"target <= 0.2 ms)"
     )
 
 
