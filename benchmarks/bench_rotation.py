@@ -96,7 +96,8 @@ class SideBySide(Simulation):
             found[name] = self.sides[name].match(ga, gb, plans[name])
         self.calls += 1
         assert _key(found["four"][0]) == _key(match), "four-turn matcher differs from the run's"
-        per_turn = {t.turn: _key(t) for t in (found["four"][0].ranked() if found["four"][0] else ())}
+        ranked = found["four"][0].ranked() if found["four"][0] else ()
+        per_turn = {t.turn: _key(t) for t in ranked}
         assert per_turn.get(true_turn) == _key(found["true"][0]), "true turn differs"
 
 
