@@ -171,6 +171,8 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 
             out_i.append(i + start)
             out_j.append(j)
             out_s.append(agree.astype(np.intp))
+    if len(out_i) == 2:  # one block (the usual case): nothing to join
+        return out_i[1], out_j[1], out_s[1]
     return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_s)
 
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from .local_map import WALL, LocalMap
 from .matching import Match, Windows, best_match, box_sums, pairs_at_least
+from .rotation import TurnStack, turn_corners, turn_stack
 
 #: (window x window x cell) comparisons per block
 BLOCK = 1 << 22
@@ -39,12 +40,17 @@ class _Checked:
     cursor_b: int
     bounds_a: tuple[int, int, int, int]
     bounds_b: tuple[int, int, int, int]
-    #: (n, 5): A window frame row, col, B window frame row, col, agreeing cells
+    #: (n, 6): A window frame row, col, B window frame row, col (B unturned), turn of B,
+    #: agreeing cells
     above: np.ndarray
 
 
 class PairMatcher:
-    """Exact AP-thresholded matching of one pair of maps, incremental across steps."""
+    """Exact AP-thresholded matching of one pair of maps, incremental across steps.
+
+    B's windows come as a ``TurnStack``: one or more turns of B in one list, so
+    the bookkeeping (dirty masks, kept pairs) is done once for all turns.
+    """
 
     def __init__(self, ws: int, need: int):
         self.ws, self.need = ws, need
@@ -52,53 +58,126 @@ class PairMatcher:
 
     def match(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> Match | None:
         """SPEC's best window pair if it reaches AP, else None. ``wa``/``wb``: candidate windows."""
-        above = self._update(a, b, wa, wb)
-        if above is None:
-            self._checked = None
+        best = self.match_turns(a, b, wa, turn_stack(wb, "", (0,)))
+        if best is None:
             return best_match(a.grid, b.grid, self.ws, self.need, (wa, wb))
-        self._checked = None
-        if len(above) <= MAX_KEPT:
+        return best.get(0)
+
+    def match_turns(
+        self, a: LocalMap, b: LocalMap, wa: Windows, stack: TurnStack
+    ) -> dict[int, Match] | None:
+        """Per turn of ``stack``: SPEC's best pair reaching AP (A against B so turned).
+
+        None when listing the pairs is not worth it (small maps and one turn, AP 0,
+        huge maps): the caller then runs the full matcher per turn.
+        """
+        seen, self._checked = self._checked, None
+        if self.need >= 1 and (len(wa.rows) == 0 or len(stack.windows.rows) == 0):
+            return {}  # no window can reach AP (AP 0 accepts even these: the full matcher)
+        above = self._update(a, b, wa, stack, seen)
+        if above is None:
+            return None
+        if len(wa.rows) * len(stack.windows.rows) >= INCREMENTAL_MIN and len(above) <= MAX_KEPT:
             self._checked = _Checked(
                 a.uid, b.uid, len(a.log), len(b.log), a.frame_bounds(), b.frame_bounds(), above
             )
-        return self._best(above, a, b)
+        return _best_per_turn(above, a, b, stack, self.ws)
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
-        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing)."""
+        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing).
+
+        For the merge guard, which runs with north headings only (turn 0).
+        """
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             if (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log)):
-                return seen.above
+                return seen.above[:, [0, 1, 2, 3, 5]]
         return _frames(pairs_reaching(wa.cells, wb.cells, self.need), wa, wb, a, b)
 
-    def _update(self, a, b, wa, wb) -> np.ndarray | None:
+    def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None) -> np.ndarray | None:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
-        if len(wa.rows) * len(wb.rows) < INCREMENTAL_MIN:
-            return None
-        seen = self._checked
-        if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
-            if len(wa.rows) * len(wb.rows) * self.ws**2 > MAX_FULL:
+        wb, ws = stack.windows, self.ws
+        pairs = len(wa.rows) * len(wb.rows)
+        if pairs < INCREMENTAL_MIN:  # small: keep nothing; one turn: the full matcher is cheaper
+            if self.need < 1 or len(stack.turns) == 1:
                 return None
-            return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
-        dirty_a = dirty_mask(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
-        dirty_b = dirty_mask(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
-        kept = seen.above[_clean(seen.above, a, b, wa, wb, dirty_a, dirty_b)]
+            return _listed(_tops(_reaching(wa, None, wb, None, self.need), stack), wa, a, b, stack)
+        if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
+            if pairs * ws**2 > MAX_FULL:
+                return None
+            return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack)
+        dirty_a = dirty_mask(a, seen.cursor_a, seen.bounds_a, wa, ws)
+        dirty_b = dirty_mask(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
+        kept = seen.above[_clean(seen.above, a, b, wa, stack.base, dirty_a, dirty_b)]
         ia, ib = np.flatnonzero(dirty_a), np.flatnonzero(~dirty_a)
-        jb = np.flatnonzero(dirty_b)
+        jb = np.flatnonzero(stack.tiled(dirty_b))
         dirty_vs_all = _reindex(_reaching(wa, ia, wb, None, self.need), ia, None)
         clean_vs_dirty = _reindex(_reaching(wa, ib, wb, jb, self.need), ib, jb)
         fresh = np.concatenate([dirty_vs_all, clean_vs_dirty])
-        return np.concatenate([kept, _frames(fresh, wa, wb, a, b)])
+        return np.concatenate([kept, _listed(fresh, wa, a, b, stack)])
 
-    def _best(self, above: np.ndarray, a: LocalMap, b: LocalMap) -> Match | None:
-        if len(above) == 0:
-            return None
-        top = above[:, 4].max()
-        ties = above[above[:, 4] == top]
-        first = ties[np.lexsort(ties[:, 3::-1].T)[0]]  # row-major: A row, A col, B row, B col
-        a_window = (int(first[0]) + a.origin[0], int(first[1]) + a.origin[1])
-        b_window = (int(first[2]) + b.origin[0], int(first[3]) + b.origin[1])
-        return Match(int(top), self.ws, a_window, b_window)
+
+def _listed(pairs: np.ndarray, wa: Windows, a: LocalMap, b: LocalMap, stack: TurnStack):
+    """Stacked window index pairs -> rows of ``_Checked.above`` (frames, turn, score)."""
+    if len(pairs) == 0:  # the common case: nothing reaches AP (skip the per-call overhead)
+        return np.zeros((0, 6), np.intp)
+    i, j, wb = pairs[:, 0], pairs[:, 1], stack.windows
+    return _columns(
+        wa.rows[i] - a.origin[0], wa.cols[i] - a.origin[1],
+        wb.rows[j] - b.origin[0], wb.cols[j] - b.origin[1],
+        stack.turn_of(j), pairs[:, 2],
+    )  # fmt: skip
+
+
+def _columns(*columns: np.ndarray) -> np.ndarray:
+    """1-D arrays of one length as the columns of an (n, k) array (np.stack costs 4x more)."""
+    return np.array(columns, dtype=np.intp).T
+
+
+def _tops(pairs: np.ndarray, stack: TurnStack) -> np.ndarray:
+    """The pairs scoring their turn's top: the only ones that can be a turn's best."""
+    if len(pairs) == 0:
+        return pairs
+    agree = pairs[:, 2]
+    if len(stack.turns) == 1:
+        return pairs[agree == agree.max()]
+    block = pairs[:, 1] // len(stack.base.rows)
+    top = np.zeros(len(stack.turns), agree.dtype)
+    np.maximum.at(top, block, agree)
+    return pairs[agree == top[block]]
+
+
+def _best_per_turn(above: np.ndarray, a: LocalMap, b: LocalMap, stack: TurnStack, ws: int):
+    """Per turn present in ``above``: its best pair (see ``_first_best``), as {turn: Match}."""
+    if len(above) == 0:
+        return {}
+    if len(stack.turns) == 1:
+        return {stack.turns[0]: _first_best(above, a, b, ws, stack.turns[0])}
+    turn = above[:, 4]
+    present = np.flatnonzero(np.bincount(turn, minlength=4)).tolist()
+    if len(present) == 1:
+        return {present[0]: _first_best(above, a, b, ws, present[0])}
+    return {k: _first_best(above[turn == k], a, b, ws, k) for k in present}
+
+
+def _first_best(above: np.ndarray, a: LocalMap, b: LocalMap, ws: int, k: int) -> Match:
+    """The top score of one turn's pairs; ties to row-major A window, then B window *turned*."""
+    agree = above[:, 5]
+    top = agree.max()
+    ties = np.flatnonzero(agree == top)
+    if len(ties) == 1:  # the usual case: plain ints, no sorting
+        a_r, a_c, b_r, b_c = above[ties[0], :4].tolist()
+        b_window = turn_corners(b_r + b.origin[0], b_c + b.origin[1], b.shape, ws, k)
+    else:
+        rows = above[ties]
+        b_rows, b_cols = turn_corners(
+            rows[:, 2] + b.origin[0], rows[:, 3] + b.origin[1], b.shape, ws, k
+        )
+        first = np.lexsort((b_cols, b_rows, rows[:, 1], rows[:, 0]))[0]
+        a_r, a_c = rows[first, :2].tolist()
+        b_window = (b_rows[first], b_cols[first])
+    a_window = (a_r + a.origin[0], a_c + a.origin[1])
+    return Match(int(top), ws, a_window, (int(b_window[0]), int(b_window[1])))
 
 
 def dirty_mask(
@@ -142,7 +221,9 @@ def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
 def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
     """``pairs_reaching`` on subsets of two window lists (None: all), bound first."""
     i, j, agree = pairs_at_least(wa, ia, wb, jb, max(need, 1), BLOCK)
-    return np.stack([i, j, agree], axis=1)
+    if len(i) == 0:
+        return np.zeros((0, 3), np.intp)
+    return _columns(i, j, agree)
 
 
 def _reindex(pairs: np.ndarray, ia: np.ndarray, jb: np.ndarray | None) -> np.ndarray:
@@ -155,16 +236,8 @@ def _reindex(pairs: np.ndarray, ia: np.ndarray, jb: np.ndarray | None) -> np.nda
 
 
 def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.ndarray:
-    """Window index pairs -> frame coordinates of both windows, with the score."""
-    i, j = pairs[:, 0], pairs[:, 1]
-    return np.stack(
-        [
-            wa.rows[i] - a.origin[0], wa.cols[i] - a.origin[1],
-            wb.rows[j] - b.origin[0], wb.cols[j] - b.origin[1],
-            pairs[:, 2],
-        ],
-        axis=1,
-    )  # fmt: skip
+    """Window index pairs -> frame coordinates of both windows, with the score (B unturned)."""
+    return _listed(pairs, wa, a, b, turn_stack(wb, "", (0,)))[:, [0, 1, 2, 3, 5]]
 
 
 def _clean(above, a, b, wa, wb, dirty_a, dirty_b) -> np.ndarray:

@@ -11,7 +11,8 @@ turns *clockwise* by ``k`` quarter turns (``k`` taken mod 4):
   landmark value becomes the value of the turned open mask
   (``landmarks.rotation_table``; both shipped tables turn exactly);
 - a map's candidate windows are the same windows, turned: we permute the cells
-  of each window instead of searching the turned grid again.
+  of each window instead of searching the turned grid again, and stack the
+  turns into one list (``TurnStack``) so one incremental matcher serves all.
 """
 
 from __future__ import annotations
@@ -63,37 +64,45 @@ def turn_index(index: tuple[int, int], shape: tuple[int, int], k: int) -> tuple[
     return (i, j)
 
 
-class _TurnedLog:
-    """A map's change log read in turned frame coordinates (only ``len`` and slices)."""
-
-    __slots__ = ("base", "k")
-
-    def __init__(self, base: list[tuple[int, int]], k: int):
-        self.base, self.k = base, k
-
-    def __len__(self) -> int:
-        return len(self.base)
-
-    def __getitem__(self, item):
-        if isinstance(item, slice):
-            return [turn_pos(p, self.k) for p in self.base[item]]
-        return turn_pos(self.base[item], self.k)
-
-
 def turned_map(local: LocalMap, table_name: str, k: int) -> LocalMap:
-    """The map turned clockwise ``k`` times: a new LocalMap in the turned frame.
-
-    It keeps the original's ``uid`` and reads its log turned, so incremental
-    matching can follow it across versions as it follows the original.
-    """
+    """The map turned clockwise ``k`` times: a new LocalMap in the turned frame."""
     if k % 4 == 0:
         return local
     h, w = local.grid.shape
-    turned = LocalMap(turn_grid(local.grid, table_name, k), turn_index(local.origin, (h, w), k))
-    turned.uid = local.uid
-    turned.version = local.version
-    turned.log = _TurnedLog(local.log, k)  # type: ignore[assignment]
-    return turned
+    return LocalMap(turn_grid(local.grid, table_name, k), turn_index(local.origin, (h, w), k))
+
+
+def turn_corners(rows, cols, shape: tuple[int, int], ws: int, k) -> tuple[np.ndarray, np.ndarray]:
+    """Top-left corners of WS x WS windows after their grid of ``shape`` turns clockwise ``k``
+    times (``k`` one number, or one per window).
+
+    The four candidates of a corner are (r, c), (c, h-ws-r), (h-ws-r, w-ws-c),
+    (w-ws-c, r): turn k's row is candidate k and its column candidate k + 1.
+    """
+    h, w = shape
+    rows, cols = np.asarray(rows), np.asarray(cols)
+    if np.ndim(k) == 0:  # one turn for all (the usual case): two expressions, not four
+        return _corner(rows, cols, h, w, ws, k % 4), _corner(rows, cols, h, w, ws, (k + 1) % 4)
+    options = np.stack([rows, cols, h - ws - rows, w - ws - cols])
+    at = np.arange(len(rows))
+    k = np.broadcast_to(np.asarray(k) % 4, at.shape)
+    return options[k, at], options[(k + 1) % 4, at]
+
+
+def _corner(rows, cols, h: int, w: int, ws: int, option: int) -> np.ndarray:
+    """Candidate ``option`` of ``turn_corners`` (see there)."""
+    if option == 0:
+        return rows
+    if option == 1:
+        return cols
+    return h - ws - rows if option == 2 else w - ws - cols
+
+
+def turned_cells(windows: Windows, table_name: str, k: int) -> np.ndarray:
+    """Each window's codes as they read in the turned grid (row-major in the turned window)."""
+    ws = windows.ws
+    cells = np.rot90(windows.cells.reshape(-1, ws, ws), -(k % 4), axes=(1, 2))
+    return turn_codes(np.ascontiguousarray(cells.reshape(-1, ws * ws)), table_name, k)
 
 
 def turn_windows(windows: Windows, shape: tuple[int, int], table_name: str, k: int) -> Windows:
@@ -103,38 +112,78 @@ def turn_windows(windows: Windows, shape: tuple[int, int], table_name: str, k: i
     depend on the turn); only their corners, cell order and landmark values
     change, and the list is sorted again into the turned grid's row-major order.
     """
-    k %= 4
-    if k == 0 or len(windows.rows) == 0:
+    if k % 4 == 0 or len(windows.rows) == 0:
         return windows
-    ws = windows.ws
-    rows, cols, (h, w) = windows.rows, windows.cols, shape
-    for _ in range(k):  # a window's top-left after one clockwise turn
-        rows, cols, h, w = cols, h - ws - rows, w, h
-    cells = np.rot90(windows.cells.reshape(-1, ws, ws), -k, axes=(1, 2)).reshape(-1, ws * ws)
+    rows, cols = turn_corners(windows.rows, windows.cols, shape, windows.ws, k)
     order = np.lexsort((cols, rows))
-    cells = turn_codes(cells[order], table_name, k)
-    return Windows(rows[order], cols[order], np.ascontiguousarray(cells), ws, windows.need)
+    cells = turned_cells(windows, table_name, k)[order]
+    return Windows(rows[order], cols[order], cells, windows.ws, windows.need)
+
+
+@dataclass(frozen=True)
+class TurnStack:
+    """A map's candidate windows under several turns, stacked: one list for one matcher.
+
+    Block t (``len(base)`` rows) holds every window of ``base`` turned by
+    ``turns[t]``, in ``base``'s order; ``windows.rows``/``cols`` keep the corners
+    in the *unturned* map, so a stacked window is named by (base window, turn)
+    and the bookkeeping of the unturned map (dirty masks) serves all turns.
+    """
+
+    base: Windows
+    windows: Windows
+    turns: tuple[int, ...]
+
+    def tiled(self, mask: np.ndarray) -> np.ndarray:
+        """A per-base-window mask repeated for every turn (the stacked windows' mask)."""
+        return mask if len(self.turns) == 1 else np.tile(mask, len(self.turns))
+
+    def turn_of(self, j: np.ndarray) -> np.ndarray:
+        """The turn of stacked windows ``j``."""
+        if len(self.turns) == 1:
+            return np.full(len(j), self.turns[0], dtype=np.intp)
+        return np.asarray(self.turns, dtype=np.intp)[j // len(self.base.rows)]
+
+
+def turn_stack(windows: Windows, table_name: str, turns: tuple[int, ...]) -> TurnStack:
+    """``windows`` under ``turns``, stacked (cached with the windows: one map version)."""
+    key = ("turns", table_name, turns)
+    got = windows._onehot.get(key)
+    if got is None:
+        if turns == (0,):
+            stacked = windows
+        else:
+            n = len(windows.rows)
+            stacked = Windows(
+                np.tile(windows.rows, len(turns)),
+                np.tile(windows.cols, len(turns)),
+                np.concatenate([turned_cells(windows, table_name, k) for k in turns])
+                if n
+                else np.zeros((0, windows.ws**2), np.int8),
+                windows.ws,
+                windows.need,
+            )
+        got = windows._onehot[key] = TurnStack(windows, stacked, turns)
+    return got
 
 
 @dataclass
 class TurnCache:
-    """Turned maps and windows per (map uid, turn), rebuilt only when the map changed."""
+    """Turned maps per (map uid, turn), rebuilt only when the map changed."""
 
     table_name: str
 
     def __post_init__(self) -> None:
-        self._maps: dict[tuple[int, int], tuple[int, LocalMap, Windows]] = {}
+        self._maps: dict[tuple[int, int], tuple[int, LocalMap]] = {}
 
-    def get(self, local: LocalMap, windows: Windows, k: int) -> tuple[LocalMap, Windows]:
+    def turned(self, local: LocalMap, k: int) -> LocalMap:
         if k % 4 == 0:
-            return local, windows
+            return local
         key = (local.uid, k % 4)
         cached = self._maps.get(key)
         if cached is None or cached[0] != local.version:
-            turned = turned_map(local, self.table_name, k)
-            cached = (local.version, turned, turn_windows(windows, local.shape, self.table_name, k))
-            self._maps[key] = cached
-        return cached[1], cached[2]
+            cached = self._maps[key] = (local.version, turned_map(local, self.table_name, k))
+        return cached[1]
 
     def forget(self, *uids: int) -> None:
         """Drop the turned copies of maps that are gone (merged into another)."""

@@ -304,7 +304,7 @@ class Simulation:
         matcher's (or the guard's) choice.
         """
         offset = (int(offset[0]), int(offset[1]))
-        b_map = self._turn_cache.get(gb.map, self._windows(gb.map), turn)[0]
+        b_map = self._turn_cache.turned(gb.map, turn)
         refusal = (ga.map.uid, gb.map.uid, turn, offset)
         if self._refused.get(refusal) == self.inconsistencies:  # see _setup_headings_and_radio
             self.refused_merges += 1

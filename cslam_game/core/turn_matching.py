@@ -6,10 +6,10 @@ values turned with the map), match each turned B with SPEC's exact matcher and
 take the best. Ties between turns go to the smallest k (turn 0 first), and within
 a turn SPEC's row-major order of A's window, then the turned B's.
 
-Each turn keeps its own incremental ``PairMatcher``, so a step re-examines only
-the windows that changed in any of the four; the turned windows come from B's
-candidate windows by permuting cells (``rotation.turn_windows``), never from a
-new search.
+One incremental ``PairMatcher`` serves all turns: B's candidate windows,
+turned by permuting cells (never a new search), are stacked into one list
+(``rotation.TurnStack``), so the bookkeeping of a step (which windows changed,
+which kept pairs still hold) is done once, on B unturned, not once per turn.
 """
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .local_map import LocalMap
-from .matching import Match, Windows
+from .matching import Match, Windows, best_match
 from .pair_matching import PairMatcher
-from .rotation import TurnCache
+from .rotation import TurnCache, turn_stack, turn_windows
 
 
 @dataclass(frozen=True)
@@ -41,23 +41,25 @@ class TurnMatcher:
     """Exact AP-thresholded matching of one pair of maps over the given turns of B."""
 
     def __init__(self, ws: int, need: int, turns: tuple[int, ...] = (0, 1, 2, 3)):
-        self.turns = turns
-        self._pairs = {k: PairMatcher(ws, need) for k in turns}
+        self.ws, self.need, self.turns = ws, need, turns
+        self._pairs = PairMatcher(ws, need)
 
     def match(
         self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, cache: TurnCache
     ) -> TurnMatch | None:
-        found = []
-        for k in self.turns:
-            b_k, wb_k = cache.get(b, wb, k)
-            m = self._pairs[k].match(a, b_k, wa, wb_k)
-            if m is not None:
-                found.append(TurnMatch(m, k, b_k))
+        best = self._pairs.match_turns(a, b, wa, turn_stack(wb, cache.table_name, self.turns))
+        if best is None:  # not worth listing pairs: the full matcher, turn by turn
+            best = {k: self._full(a, b, wa, wb, cache, k) for k in self.turns}
+        found = [TurnMatch(best[k], k, cache.turned(b, k)) for k in self.turns if best.get(k)]
         if not found:
             return None
         found.sort(key=lambda t: -t.match.agree)  # stable: equal scores keep the turn order
         return TurnMatch(found[0].match, found[0].turn, found[0].b_turned, tuple(found[1:]))
 
+    def _full(self, a, b, wa: Windows, wb: Windows, cache: TurnCache, k: int) -> Match | None:
+        wb_k = turn_windows(wb, b.shape, cache.table_name, k)
+        return best_match(a.grid, cache.turned(b, k).grid, self.ws, self.need, (wa, wb_k))
+
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows):
         """The merge guard's list of window pairs reaching AP (north headings only: turn 0)."""
-        return self._pairs[0].pairs_above(a, b, wa, wb)
+        return self._pairs.pairs_above(a, b, wa, wb)
