@@ -106,9 +106,9 @@ class PairMatcher:
             if pairs * ws**2 > MAX_FULL:
                 return None
             return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack)
-        dirty_a = dirty_mask(a, seen.cursor_a, seen.bounds_a, wa, ws)
-        dirty_b = dirty_mask(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
-        kept = seen.above[_clean(seen.above, a, b, wa, stack.base, dirty_a, dirty_b)]
+        dirty_a, image_a = dirty_windows(a, seen.cursor_a, seen.bounds_a, wa, ws)
+        dirty_b, image_b = dirty_windows(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
+        kept = seen.above[_clean(seen.above, a, b, image_a, image_b)]
         ia, ib = np.flatnonzero(dirty_a), np.flatnonzero(~dirty_a)
         jb = np.flatnonzero(stack.tiled(dirty_b))
         dirty_vs_all = _reindex(_reaching(wa, ia, wb, None, self.need), ia, None)
@@ -151,42 +151,45 @@ def _best_per_turn(above: np.ndarray, a: LocalMap, b: LocalMap, stack: TurnStack
     """Per turn present in ``above``: its best pair (see ``_first_best``), as {turn: Match}."""
     if len(above) == 0:
         return {}
+    turn, agree = above[:, 4], above[:, 5]
     if len(stack.turns) == 1:
-        return {stack.turns[0]: _first_best(above, a, b, ws, stack.turns[0])}
-    turn = above[:, 4]
-    present = np.flatnonzero(np.bincount(turn, minlength=4)).tolist()
-    if len(present) == 1:
-        return {present[0]: _first_best(above, a, b, ws, present[0])}
-    return {k: _first_best(above[turn == k], a, b, ws, k) for k in present}
+        return {stack.turns[0]: _first_best(above[agree == agree.max()], a, b, ws)}
+    # scores are small ints: one count per (turn, score) gives every turn's top in one pass
+    counts = np.bincount(turn * (ws * ws + 1) + agree, minlength=4 * (ws * ws + 1))
+    seen = counts.reshape(4, ws * ws + 1) > 0
+    top = ws * ws - np.argmax(seen[:, ::-1], axis=1)
+    ties = above[agree == top[turn]]
+    present = np.flatnonzero(seen.any(axis=1)).tolist()
+    return {k: _first_best(ties[ties[:, 4] == k], a, b, ws) for k in present}
 
 
-def _first_best(above: np.ndarray, a: LocalMap, b: LocalMap, ws: int, k: int) -> Match:
-    """The top score of one turn's pairs; ties to row-major A window, then B window *turned*."""
-    agree = above[:, 5]
-    top = agree.max()
-    ties = np.flatnonzero(agree == top)
+def _first_best(ties: np.ndarray, a: LocalMap, b: LocalMap, ws: int) -> Match:
+    """Of one turn's pairs at its top score, the first: row-major A window, then B *turned*."""
+    k = int(ties[0, 4])
     if len(ties) == 1:  # the usual case: plain ints, no sorting
-        a_r, a_c, b_r, b_c = above[ties[0], :4].tolist()
+        a_r, a_c, b_r, b_c = ties[0, :4].tolist()
         b_window = turn_corners(b_r + b.origin[0], b_c + b.origin[1], b.shape, ws, k)
     else:
-        rows = above[ties]
-        b_rows, b_cols = turn_corners(
-            rows[:, 2] + b.origin[0], rows[:, 3] + b.origin[1], b.shape, ws, k
-        )
-        first = np.lexsort((b_cols, b_rows, rows[:, 1], rows[:, 0]))[0]
-        a_r, a_c = rows[first, :2].tolist()
+        b_rows, b_cols = ties[:, 2] + b.origin[0], ties[:, 3] + b.origin[1]
+        b_rows, b_cols = turn_corners(b_rows, b_cols, b.shape, ws, k)
+        first = np.lexsort((b_cols, b_rows, ties[:, 1], ties[:, 0]))[0]
+        a_r, a_c = ties[first, :2].tolist()
         b_window = (b_rows[first], b_cols[first])
     a_window = (a_r + a.origin[0], a_c + a.origin[1])
-    return Match(int(top), ws, a_window, (int(b_window[0]), int(b_window[1])))
+    return Match(int(ties[0, 5]), ws, a_window, (int(b_window[0]), int(b_window[1])))
 
 
-def dirty_mask(
+def dirty_windows(
     local: LocalMap, cursor: int, old_bounds: tuple[int, int, int, int], windows: Windows, ws: int
-) -> np.ndarray:
-    """Per window of ``windows``: does it cover a cell changed since ``cursor``, or new extent?"""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per window of ``windows``: does it cover a cell changed since ``cursor``, or new extent?
+
+    Also that answer as an image indexed by window top-left, where a position that
+    holds no window reads dirty (a kept pair there is no candidate any more).
+    """
     if len(windows.rows) == 0:
-        return np.zeros(0, bool)
-    # every pair compared last step asks the same: keep the mask with this map version's windows
+        return np.zeros(0, bool), np.ones(local.grid.shape, dtype=bool)
+    # every pair compared last step asks the same: keep both with this map version's windows
     key = ("dirty", cursor, old_bounds)
     cached = windows._onehot.get(key)
     if cached is not None:
@@ -200,8 +203,10 @@ def dirty_mask(
         changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
     touched = box_sums(changed, ws) > 0
     dirty = touched[windows.rows, windows.cols]
-    windows._onehot[key] = dirty
-    return dirty
+    image = np.ones(local.grid.shape, dtype=bool)
+    image[windows.rows, windows.cols] = dirty
+    windows._onehot[key] = (dirty, image)
+    return dirty, image
 
 
 def pairs_reaching(x: np.ndarray, y: np.ndarray, need: int) -> np.ndarray:
@@ -240,19 +245,10 @@ def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.nda
     return _listed(pairs, wa, a, b, turn_stack(wb, "", (0,)))[:, [0, 1, 2, 3, 5]]
 
 
-def _clean(above, a, b, wa, wb, dirty_a, dirty_b) -> np.ndarray:
+def _clean(above: np.ndarray, a: LocalMap, b: LocalMap, image_a, image_b) -> np.ndarray:
     """Which kept pairs have two clean windows (their score still holds)."""
     if len(above) == 0:
         return np.zeros(0, bool)
-    return ~(
-        _dirty_at(above[:, 0], above[:, 1], a, wa, dirty_a)
-        | _dirty_at(above[:, 2], above[:, 3], b, wb, dirty_b)
-    )
-
-
-def _dirty_at(rows, cols, local: LocalMap, windows: Windows, dirty: np.ndarray) -> np.ndarray:
-    """Dirty flags of windows given by frame top-left (a clean window is still a candidate)."""
-    h, w = local.grid.shape
-    image = np.ones((h, w), dtype=bool)  # not a candidate any more: its content changed
-    image[windows.rows, windows.cols] = dirty
-    return image[rows + local.origin[0], cols + local.origin[1]]
+    dirty_a = image_a[above[:, 0] + a.origin[0], above[:, 1] + a.origin[1]]
+    dirty_b = image_b[above[:, 2] + b.origin[0], above[:, 3] + b.origin[1]]
+    return ~(dirty_a | dirty_b)
