@@ -15,8 +15,10 @@ from cslam_game.core.merging import frame_offset, merge
 from cslam_game.core.rotation import (
     TurnCache,
     start_turns,
+    turn_corners,
     turn_grid,
     turn_pos,
+    turn_stack,
     turn_windows,
     turned_map,
 )
@@ -68,6 +70,28 @@ def test_turned_windows_equal_the_windows_of_the_turned_grid(grid, ws, need, k):
     assert np.array_equal(turned.rows, fresh.rows) and np.array_equal(turned.cols, fresh.cols)
     assert np.array_equal(turned.cells, fresh.cells)
     assert turn_grid(grid, "thesis", k).tolist() == reference_turn_grid(grid, turned_value, k)
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids(), st.integers(2, 4), st.integers(0, 16), st.lists(st.integers(0, 3), min_size=1))
+def test_turn_stack_holds_every_turn_of_every_window(grid, ws, need, turns):
+    """Block t of the stack is turn_windows(turns[t]) in the unturned windows' order."""
+    turns = tuple(dict.fromkeys(turns))
+    base = candidate_windows(grid, ws, need)
+    stack = turn_stack(base, "thesis", turns)
+    n = len(base.rows)
+    assert len(stack.windows.rows) == n * len(turns)
+    for t, k in enumerate(turns):
+        block = slice(t * n, (t + 1) * n)
+        rows, cols = turn_corners(base.rows, base.cols, grid.shape, ws, k)
+        order = np.lexsort((cols, rows))
+        fresh = turn_windows(base, grid.shape, "thesis", k)
+        assert np.array_equal(stack.windows.cells[block][order], fresh.cells)
+        assert np.array_equal(rows[order], fresh.rows) and np.array_equal(cols[order], fresh.cols)
+        assert np.array_equal(stack.windows.rows[block], base.rows)  # corners stay unturned
+        assert (stack.turn_of(np.arange(n * len(turns))[block]) == k).all()
+        one = turn_corners(int(base.rows[0]), int(base.cols[0]), grid.shape, ws, k) if n else None
+        assert one is None or (int(one[0]), int(one[1])) == (int(rows[0]), int(cols[0]))
 
 
 def _as_tuple(found):
@@ -227,6 +251,24 @@ def test_turns_are_ranked_by_score_then_turn(pair):
     expected.sort(key=lambda t: -t[0])
     got = [] if found is None else [_as_tuple(t) for t in found.ranked()]
     assert got == expected
+
+
+@settings(max_examples=40, deadline=None)
+@given(map_pairs(), st.integers(0, 3), st.booleans())
+def test_one_turn_matcher_equals_reference_for_that_turn(pair, k, incremental):
+    """A matcher of one turn k (the benchmark's true-turn matcher) is SPEC's best for B turned k."""
+    a, b, ws, ap = pair
+    need = max(1, required_agree(ap, ws))
+    with pytest.MonkeyPatch.context() as mp:
+        if incremental:
+            mp.setattr(pair_matching, "INCREMENTAL_MIN", 0)
+        la, lb = LocalMap(a.copy(), (0, 0)), LocalMap(b.copy(), (2, 1))
+        found = TurnMatcher(ws, need, (k,)).match(
+            la, lb, _windows(la, ws, need), _windows(lb, ws, need), TurnCache("thesis")
+        )
+    one = reference_best_match_turned_only(a, b, ws, k)
+    expected = (one[0], k, one[1], one[2]) if one is not None and one[0] >= need else None
+    assert _as_tuple(found) == expected
 
 
 def reference_best_match_turned_only(a, b, ws, k):

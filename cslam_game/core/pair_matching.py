@@ -68,8 +68,8 @@ class PairMatcher:
     ) -> dict[int, Match] | None:
         """Per turn of ``stack``: SPEC's best pair reaching AP (A against B so turned).
 
-        None when listing the pairs is not worth it (small maps and one turn, AP 0,
-        huge maps): the caller then runs the full matcher per turn.
+        None when listing the pairs is not worth it (small maps with B unturned,
+        AP 0, huge maps): the caller then runs the full matcher per turn.
         """
         seen, self._checked = self._checked, None
         if self.need >= 1 and (len(wa.rows) == 0 or len(stack.windows.rows) == 0):
@@ -98,8 +98,8 @@ class PairMatcher:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
         wb, ws = stack.windows, self.ws
         pairs = len(wa.rows) * len(wb.rows)
-        if pairs < INCREMENTAL_MIN:  # small: keep nothing; one turn: the full matcher is cheaper
-            if self.need < 1 or len(stack.turns) == 1:
+        if pairs < INCREMENTAL_MIN:  # small: keep nothing; B unturned: the full matcher is cheaper
+            if self.need < 1 or stack.turns == (0,):
                 return None
             return _listed(_tops(_reaching(wa, None, wb, None, self.need), stack), wa, a, b, stack)
         if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
