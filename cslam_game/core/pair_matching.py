@@ -8,8 +8,8 @@ that reached AP at the last comparison (in frame coordinates, which do not move
 when a map grows); the next comparison keeps the clean ones and scores only the
 pairs with a dirty window. The best of that complete list is SPEC's best, so
 the result is always exactly the full matcher's. A comparison may be skipped
-(no candidate windows, no radio link): the next one then looks at every change
-since the last one it made, so it stays exact.
+(no radio link): the next one then looks at every change since the last one
+it made, so it stays exact.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import numpy as np
 
 from .local_map import LocalMap
 from .matching import Match, Windows, best_match, box_sums, pairs_at_least
+from .rotation import TurnStack, turn_corners, turn_stack
 
 #: (window x window x cell) comparisons per block
 BLOCK = 1 << 22
@@ -41,12 +42,17 @@ class _Checked:
     cursor_b: int
     bounds_a: tuple[int, int, int, int]
     bounds_b: tuple[int, int, int, int]
-    #: (n, 5): A window frame row, col, B window frame row, col, agreeing cells
+    #: (n, 6): A window frame row, col, B window frame row, col (B unturned), turn of B,
+    #: agreeing cells
     above: np.ndarray
 
 
 class PairMatcher:
-    """Exact AP-thresholded matching of one pair of maps, incremental across steps."""
+    """Exact AP-thresholded matching of one pair of maps, incremental across steps.
+
+    B's windows come as a ``TurnStack``: one or more turns of B in one list, so
+    the bookkeeping (dirty masks, kept pairs) is done once for all turns.
+    """
 
     def __init__(self, ws: int, need: int):
         self.ws, self.need = ws, need
@@ -54,68 +60,136 @@ class PairMatcher:
 
     def match(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> Match | None:
         """SPEC's best window pair if it reaches AP, else None. ``wa``/``wb``: candidate windows."""
-        above = self._update(a, b, wa, wb)
-        if above is None:
-            self._checked = None
+        best = self.match_turns(a, b, wa, turn_stack(wb, "", (0,)))
+        if best is None:
             return best_match(a.grid, b.grid, self.ws, self.need, (wa, wb))
-        self._checked = None
-        if len(above) <= MAX_KEPT:
+        return best.get(0)
+
+    def match_turns(
+        self, a: LocalMap, b: LocalMap, wa: Windows, stack: TurnStack
+    ) -> dict[int, Match] | None:
+        """Per turn of ``stack``: SPEC's best pair reaching AP (A against B so turned).
+
+        None when listing the pairs is not worth it (small maps with B unturned,
+        AP 0, huge maps): the caller then runs the full matcher per turn.
+        """
+        seen, self._checked = self._checked, None
+        if self.need >= 1 and (len(wa.rows) == 0 or len(stack.windows.rows) == 0):
+            return {}  # no window can reach AP (AP 0 accepts even these: the full matcher)
+        above = self._update(a, b, wa, stack, seen)
+        if above is None:
+            return None
+        if len(wa.rows) * len(stack.windows.rows) >= INCREMENTAL_MIN and len(above) <= MAX_KEPT:
             self._checked = _Checked(
                 a.uid, b.uid, len(a.log), len(b.log), a.frame_bounds(), b.frame_bounds(), above
             )
-        return self._best(above, a, b)
+        return _best_per_turn(above, a, b, stack, self.ws)
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
-        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing)."""
+        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing).
+
+        For the merge guard, which runs with north headings only (turn 0).
+        """
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             if (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log)):
-                return seen.above
-        return self._listed(a, b, wa, wb)
+                return seen.above[:, [0, 1, 2, 3, 5]]
+        return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
 
-    def _listed(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
-        """Every window pair reaching AP, listed from scratch."""
-        i, j, agree = pairs_at_least(wa, None, wb, None, max(self.need, 1), BLOCK)
-        return _kept_rows(wa, i, wb, j, agree, a, b)
-
-    def _update(self, a, b, wa, wb) -> np.ndarray | None:
+    def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None) -> np.ndarray | None:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
-        if len(wa.rows) * len(wb.rows) < INCREMENTAL_MIN:
-            return None
-        seen = self._checked
-        if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
-            if len(wa.rows) * len(wb.rows) * self.ws**2 > MAX_FULL:
+        wb, ws = stack.windows, self.ws
+        pairs = len(wa.rows) * len(wb.rows)
+        if pairs < INCREMENTAL_MIN:  # small: keep nothing; B unturned: the full matcher is cheaper
+            if self.need < 1 or stack.turns == (0,):
                 return None
-            return self._listed(a, b, wa, wb)
-        ca = changes_since(a, seen.cursor_a, seen.bounds_a, wa, self.ws)
-        cb = changes_since(b, seen.cursor_b, seen.bounds_b, wb, self.ws)
+            return _listed(_tops(_reaching(wa, None, wb, None, self.need), stack), wa, a, b, stack)
+        if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
+            if pairs * ws**2 > MAX_FULL:
+                return None
+            return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack)
+        ca = changes_since(a, seen.cursor_a, seen.bounds_a, wa, ws)
+        cb = changes_since(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
         kept = seen.above
         if len(kept) and (ca.touched is not None or cb.touched is not None):
             kept = kept[_unchanged(kept, a, b, ca, cb)]
         if not len(ca.index) and not len(cb.index):
             return kept
         parts = [kept]
-        need = max(self.need, 1)
-        if len(ca.index):  # A's dirty windows against all of B's
-            i, j, agree = pairs_at_least(wa, ca.index, wb, None, need, BLOCK)
-            parts.append(_kept_rows(wa, ca.index[i], wb, j, agree, a, b))
-        if len(cb.index):  # B's dirty windows against A's clean ones, scored from B's side
-            j, i, agree = pairs_at_least(wb, cb.index, wa, None, need, BLOCK)
+        if len(ca.index):  # A's dirty windows against every turned window of B
+            fresh = _reaching(wa, ca.index, wb, None, self.need)
+            fresh[:, 0] = ca.index[fresh[:, 0]]
+            parts.append(_listed(fresh, wa, a, b, stack))
+        if len(cb.index):  # B's dirty windows (every turn) against A's clean ones, from B's side
+            jb = np.flatnonzero(stack.tiled(cb.dirty))
+            flipped = _reaching(wb, jb, wa, None, self.need)
             if len(ca.index):
-                clean = np.flatnonzero(~ca.dirty[i])
-                i, j, agree = i[clean], j[clean], agree[clean]
-            parts.append(_kept_rows(wa, i, wb, cb.index[j], agree, a, b))
+                flipped = flipped[~ca.dirty[flipped[:, 1]]]
+            fresh = np.stack([flipped[:, 1], jb[flipped[:, 0]], flipped[:, 2]], axis=1)
+            parts.append(_listed(fresh, wa, a, b, stack))
         return np.concatenate(parts)
 
-    def _best(self, above: np.ndarray, a: LocalMap, b: LocalMap) -> Match | None:
-        if len(above) == 0:
-            return None
-        top = above[:, 4].max()
-        ties = above[above[:, 4] == top]
-        first = ties[np.lexsort(ties[:, 3::-1].T)[0]]  # row-major: A row, A col, B row, B col
-        a_window = (int(first[0]) + a.origin[0], int(first[1]) + a.origin[1])
-        b_window = (int(first[2]) + b.origin[0], int(first[3]) + b.origin[1])
-        return Match(int(top), self.ws, a_window, b_window)
+
+def _listed(pairs: np.ndarray, wa: Windows, a: LocalMap, b: LocalMap, stack: TurnStack):
+    """Stacked window index pairs -> rows of ``_Checked.above`` (frames, turn, score)."""
+    if len(pairs) == 0:  # the common case: nothing reaches AP (skip the per-call overhead)
+        return np.zeros((0, 6), np.intp)
+    i, j, wb = pairs[:, 0], pairs[:, 1], stack.windows
+    return _columns(
+        wa.rows[i] - a.origin[0], wa.cols[i] - a.origin[1],
+        wb.rows[j] - b.origin[0], wb.cols[j] - b.origin[1],
+        stack.turn_of(j), pairs[:, 2],
+    )  # fmt: skip
+
+
+def _columns(*columns: np.ndarray) -> np.ndarray:
+    """1-D arrays of one length as the columns of an (n, k) array (np.stack costs 4x more)."""
+    return np.array(columns, dtype=np.intp).T
+
+
+def _tops(pairs: np.ndarray, stack: TurnStack) -> np.ndarray:
+    """The pairs scoring their turn's top: the only ones that can be a turn's best."""
+    if len(pairs) == 0:
+        return pairs
+    agree = pairs[:, 2]
+    if len(stack.turns) == 1:
+        return pairs[agree == agree.max()]
+    block = pairs[:, 1] // len(stack.base.rows)
+    top = np.zeros(len(stack.turns), agree.dtype)
+    np.maximum.at(top, block, agree)
+    return pairs[agree == top[block]]
+
+
+def _best_per_turn(above: np.ndarray, a: LocalMap, b: LocalMap, stack: TurnStack, ws: int):
+    """Per turn present in ``above``: its best pair (see ``_first_best``), as {turn: Match}."""
+    if len(above) == 0:
+        return {}
+    turn, agree = above[:, 4], above[:, 5]
+    if len(stack.turns) == 1:
+        return {stack.turns[0]: _first_best(above[agree == agree.max()], a, b, ws)}
+    # scores are small ints: one count per (turn, score) gives every turn's top in one pass
+    counts = np.bincount(turn * (ws * ws + 1) + agree, minlength=4 * (ws * ws + 1))
+    seen = counts.reshape(4, ws * ws + 1) > 0
+    top = ws * ws - np.argmax(seen[:, ::-1], axis=1)
+    ties = above[agree == top[turn]]
+    present = np.flatnonzero(seen.any(axis=1)).tolist()
+    return {k: _first_best(ties[ties[:, 4] == k], a, b, ws) for k in present}
+
+
+def _first_best(ties: np.ndarray, a: LocalMap, b: LocalMap, ws: int) -> Match:
+    """Of one turn's pairs at its top score, the first: row-major A window, then B *turned*."""
+    k = int(ties[0, 4])
+    if len(ties) == 1:  # the usual case: plain ints, no sorting
+        a_r, a_c, b_r, b_c = ties[0, :4].tolist()
+        b_window = turn_corners(b_r + b.origin[0], b_c + b.origin[1], b.shape, ws, k)
+    else:
+        b_rows, b_cols = ties[:, 2] + b.origin[0], ties[:, 3] + b.origin[1]
+        b_rows, b_cols = turn_corners(b_rows, b_cols, b.shape, ws, k)
+        first = np.lexsort((b_cols, b_rows, ties[:, 1], ties[:, 0]))[0]
+        a_r, a_c = ties[first, :2].tolist()
+        b_window = (b_rows[first], b_cols[first])
+    a_window = (a_r + a.origin[0], a_c + a.origin[1])
+    return Match(int(ties[0, 5]), ws, a_window, (int(b_window[0]), int(b_window[1])))
 
 
 @dataclass(frozen=True)
@@ -155,15 +229,25 @@ def changes_since(
     return got
 
 
-def _kept_rows(wa: Windows, i, wb: Windows, j, agree, a: LocalMap, b: LocalMap) -> np.ndarray:
-    """Window index pairs -> rows of (A frame row, col, B frame row, col, agreeing)."""
-    return np.concatenate([wa.frame(a.origin)[i], wb.frame(b.origin)[j], agree[:, None]], axis=1)
+def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
+    """(n, 3) rows: index into the subsets of two window lists (None: all), agreeing
+    cells, for the pairs reaching ``need``."""
+    i, j, agree = pairs_at_least(wa, ia, wb, jb, max(need, 1), BLOCK)
+    if len(i) == 0:
+        return np.zeros((0, 3), np.intp)
+    return _columns(i, j, agree)
+
+
+def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.ndarray:
+    """Window index pairs -> frame coordinates of both windows, with the score (B unturned)."""
+    return _listed(pairs, wa, a, b, turn_stack(wb, "", (0,)))[:, [0, 1, 2, 3, 5]]
 
 
 def _unchanged(above, a: LocalMap, b: LocalMap, ca: Changes, cb: Changes) -> np.ndarray:
     """Which kept pairs have two windows whose cells did not change (their score holds).
 
-    A kept window lay inside the map's old extent, so ``touched`` covers it.
+    A kept window lay inside the map's old extent, so ``touched`` covers it; with
+    its cells unchanged it is still a candidate window.
     """
     same = np.ones(len(above), bool)
     for (row, col), local, change in (((0, 1), a, ca), ((2, 3), b, cb)):
