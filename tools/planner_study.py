@@ -1,0 +1,288 @@
+"""Issue 5 study: alternative group planners measured against the shipped one.
+
+Not part of the engine. Each variant replaces only ``Simulation._plan`` (in a
+subclass), so matching, merging, the guard and the end rule are the engine's.
+It prints mean steps over 30 seeds per map; see docs/RESULTS.md ("Planner study").
+
+    python tools/planner_study.py                      # shipped maps map1-map5
+    python tools/planner_study.py --generated          # five generated maps (seeds 201-205)
+    python tools/planner_study.py --variants shipped nearest --cases oracle:5 coordinated:2
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from multiprocessing import Pool
+from pathlib import Path
+from statistics import mean
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from cslam_game import SimConfig, Simulation  # noqa: E402
+from cslam_game.core.coordination import assign_targets  # noqa: E402
+from cslam_game.core.directions import DIRECTIONS  # noqa: E402
+from cslam_game.core.local_map import UNKNOWN, YELLOW  # noqa: E402
+from cslam_game.core.mapfile import generate_map  # noqa: E402
+from cslam_game.core.planning import (  # noqa: E402
+    HEADINGS,
+    PREFERENCE,
+    nearest_yellow,
+    plan_thesis_target,
+    search_yellow,
+)
+
+FAR = 10**6
+
+
+def yellow_fields(local) -> list[tuple[int, int]]:
+    rows, cols = np.nonzero(local.grid == YELLOW)
+    return sorted((int(r) - local.origin[0], int(c) - local.origin[1]) for r, c in zip(rows, cols))
+
+
+def distances(local, positions, with_fields: bool):
+    """Robot->field lengths and first moves (and field->field lengths) from one search."""
+    fields = yellow_fields(local)
+    found = search_yellow(local, list(positions) + (fields if with_fields else []), False)
+    col = {t: k for k, t in enumerate(fields)}
+    dist = np.full((len(found), len(fields)), FAR, dtype=float)
+    move = np.full((len(found), len(fields)), -1, dtype=int)
+    for i, per in enumerate(found):
+        for t, (d, m) in per.items():
+            dist[i, col[t]], move[i, col[t]] = d, m
+    n = len(positions)
+    between = dist[n:] if with_fields else None
+    if between is not None:
+        np.fill_diagonal(between, 0)
+    return fields, dist[:n], move[:n], between
+
+
+def nearest(local, positions, previous, headings):
+    """Greedy nearest distinct field (ties: the thesis's left-straight-right-back order)."""
+    fields, dist, move, _ = distances(local, positions, False)
+    plan = [(None, None)] * len(positions)
+    if not fields:
+        return plan
+    rank = np.array(
+        [
+            [PREFERENCE[h].index(HEADINGS[m]) if m >= 0 else 0 for m in row]
+            for h, row in zip(headings, move)
+        ]
+    )
+    cost = np.where(dist >= FAR, np.inf, dist + 0.001 * rank)
+    robots, open_ = np.ones(len(positions), bool), np.ones(len(fields), bool)
+    for _ in positions:
+        sub = np.where(robots[:, None] & open_[None, :], cost, np.inf)
+        if not np.isfinite(sub).any():
+            sub = np.where(robots[:, None], cost, np.inf)
+            if not np.isfinite(sub).any():
+                break
+        i, k = np.unravel_index(int(np.argmin(sub)), sub.shape)
+        plan[i] = (HEADINGS[move[i, k]], fields[k])
+        robots[i], open_[k] = False, False
+    return plan
+
+
+def regret(local, positions, previous, headings):
+    """Assign first the field whose second-best robot is farthest behind its best one."""
+    fields, dist, move, _ = distances(local, positions, False)
+    plan = [(None, None)] * len(positions)
+    robots, open_ = np.ones(len(positions), bool), np.ones(len(fields), bool)
+    for _ in positions:
+        sub = np.where(robots[:, None] & open_[None, :], dist, np.inf)
+        if not np.isfinite(sub).any():
+            sub = np.where(robots[:, None], dist, np.inf)
+            if not np.isfinite(sub).any():
+                break
+        order = np.sort(sub, axis=0)
+        best = order[0]
+        second = order[1] if len(order) > 1 else np.full_like(best, np.inf)
+        second = np.where(np.isfinite(second), second, FAR)  # one robot left: nearest wins
+        gap = np.where(np.isfinite(best), second - best, -np.inf)
+        k = int(np.argmax(gap))
+        i = int(np.argmin(sub[:, k]))
+        plan[i] = (HEADINGS[move[i, k]], fields[k])
+        robots[i], open_[k] = False, False
+    return plan
+
+
+def makespan(local, positions, previous, headings):
+    """Min-makespan tours over the known fields by cheapest insertion; go to each tour's head."""
+    fields, dist, move, between = distances(local, positions, True)
+    plan = [(None, None)] * len(positions)
+    if not fields:
+        return plan
+    tours: list[list[int]] = [[] for _ in positions]
+    length = np.zeros(len(positions))
+    left = np.ones(len(fields), bool)
+    for _ in fields:
+        best = None
+        for i, tour in enumerate(tours):
+            others = np.max(np.delete(length, i)) if len(tours) > 1 else 0.0
+            for gap, delta in _insertions(tour, dist[i], between):
+                added = np.where(left, delta, np.inf)
+                key = np.maximum(length[i] + added, others) * 1000 + added
+                k = int(np.argmin(key))
+                if best is None or key[k] < best[0]:
+                    best = (key[k], i, gap, k, added[k])
+        _, i, gap, k, added = best
+        tours[i].insert(gap, k)
+        length[i] += added
+        left[k] = False
+    for i, tour in enumerate(tours):
+        k = tour[0] if tour else int(np.argmin(dist[i]))
+        plan[i] = (HEADINGS[move[i, k]], fields[k])
+    return plan
+
+
+def _insertions(tour, from_robot, between):
+    """(gap, added length per field) for inserting a field at each gap of an open tour."""
+    if not tour:
+        return [(0, from_robot)]
+    out = [(0, from_robot + between[:, tour[0]] - from_robot[tour[0]])]
+    for g in range(1, len(tour)):
+        a, b = tour[g - 1], tour[g]
+        out.append((g, between[a] + between[:, b] - between[a, b]))
+    out.append((len(tour), between[tour[-1]]))
+    return out
+
+
+def path_discount(local, positions, previous, headings, spare_idle=False):
+    """The shipped utility rule with path lengths (not Manhattan) for the discount radius."""
+    fields, dist, move, between = distances(local, positions, True)
+    plan = [(None, None)] * len(positions)
+    if not fields:
+        return plan
+    value = np.where(dist >= FAR, -np.inf, -0.05 * dist)
+    for i, prev in enumerate(previous):
+        if prev in fields and np.isfinite(value[i, fields.index(prev)]):
+            value[i, fields.index(prev)] += 0.1
+    utility, claimed = np.ones(len(fields)), np.zeros(len(fields), bool)
+    for _ in positions:
+        score = utility[None, :] + value
+        open_for = np.where(~claimed & np.isfinite(value), score, -np.inf)
+        if not spare_idle:
+            has_open = np.isfinite(open_for).any(axis=1, keepdims=True)
+            open_for = np.where(has_open, open_for, score)
+        if not np.isfinite(open_for).any():
+            break
+        i, k = np.unravel_index(int(np.argmax(open_for)), open_for.shape)
+        plan[i] = (HEADINGS[move[i, k]], fields[k])
+        value[i], claimed[k] = -np.inf, True
+        utility -= np.clip(1 - between[k] / 4, 0, None)
+    return plan
+
+
+def spare_idle(local, positions, previous, headings):
+    """Diagnostic: robots left without an unclaimed field stay where they are."""
+    return path_discount(local, positions, previous, headings, spare_idle=True)
+
+
+def shipped(local, positions, previous, headings):
+    return assign_targets(local, positions, previous)
+
+
+def pocket_single(local, pos, heading):
+    """Lone robot: of the neighbouring yellow fields, the one with fewest unknown neighbours."""
+    options = []
+    for rank, d in enumerate(PREFERENCE[heading]):
+        cell = (pos[0] + DIRECTIONS[d][0], pos[1] + DIRECTIONS[d][1])
+        if local.get(*cell) == YELLOW:
+            unknown = sum(local.get(cell[0] + r, cell[1] + c) == UNKNOWN for r, c in DIRECTIONS)
+            options.append((unknown, rank, d, cell))
+    if options:
+        return min(options)[2:]
+    return nearest_yellow(local, pos)
+
+
+GROUP = {
+    "shipped": shipped,
+    "nearest": nearest,
+    "regret": regret,
+    "makespan": makespan,
+    "path-discount": path_discount,
+    "spare-idle": spare_idle,
+    "single-pocket": shipped,
+}
+
+
+class Study(Simulation):
+    variant = "shipped"
+
+    def _plan(self):
+        moves = [None] * len(self.robots)
+        for group in self.groups:
+            members = [self.robots[i] for i in group.members]
+            if self.config.strategy == "thesis":
+                plans = [plan_thesis_target(group.map, r.frame_pos, r.heading) for r in members]
+            elif len(members) == 1:
+                single = pocket_single if self.variant == "single-pocket" else plan_thesis_target
+                plans = [single(group.map, r.frame_pos, r.heading) for r in members]
+            else:
+                plans = GROUP[self.variant](
+                    group.map,
+                    [r.frame_pos for r in members],
+                    [r.target for r in members],
+                    [r.heading for r in members],
+                )
+            for robot, plan in zip(members, plans):
+                moves[robot.index], robot.target = plan if plan is not None else (None, None)
+        return moves
+
+
+def one(job):
+    variant, world, strategy, robots, seed = job
+    Study.variant = variant
+    config = SimConfig(
+        map=world,
+        robots=robots,
+        ws=5,
+        ap=80,
+        strategy=strategy,
+        merge_guard=strategy == "coordinated",
+        seed=seed,
+    )
+    result = Study(config).run()
+    return result.steps, result.explored and result.map_accuracy == 1.0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--variants", nargs="+", default=list(GROUP), choices=list(GROUP))
+    parser.add_argument(
+        "--cases", nargs="+", default=["oracle:5", "oracle:2", "coordinated:5", "coordinated:2"]
+    )
+    parser.add_argument(
+        "--generated",
+        action="store_true",
+        help="generate_map(15, free=90+7s mod 31, seed=s) for s in 201..205",
+    )
+    parser.add_argument("--runs", type=int, default=30)
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args()
+    if args.generated:
+        worlds = [generate_map(15, free=90 + (s * 7) % 31, seed=s) for s in range(201, 206)]
+    else:
+        worlds = [SimConfig(map=f"map{k}").load_world() for k in range(1, 6)]
+    print("| variant | " + " | ".join(args.cases) + " |")
+    print("|---|" + "---:|" * len(args.cases))
+    with Pool(args.jobs) as pool:
+        for variant in args.variants:
+            cells = []
+            for case in args.cases:
+                strategy, robots = case.split(":")
+                jobs = [
+                    (variant, w, strategy, int(robots), s) for w in worlds for s in range(args.runs)
+                ]
+                out = pool.map(one, jobs, chunksize=5)
+                failed = sum(not ok for _, ok in out)
+                cells.append(
+                    f"{mean(s for s, _ in out):.1f}" + (f" ({failed} failed)" if failed else "")
+                )
+            print(f"| {variant} | " + " | ".join(cells) + " |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
