@@ -45,7 +45,7 @@ def yellow_fields(local) -> list[tuple[int, int]]:
 def distances(local, positions, with_fields: bool):
     """Robot->field lengths and first moves (and field->field lengths) from one search."""
     fields = yellow_fields(local)
-    found = search_yellow(local, list(positions) + (fields if with_fields else []), False)
+    found = search_yellow(local, list(positions) + (fields if with_fields else []))
     col = {t: k for k, t in enumerate(fields)}
     dist = np.full((len(found), len(fields)), FAR, dtype=float)
     move = np.full((len(found), len(fields)), -1, dtype=int)
@@ -208,6 +208,12 @@ GROUP = {
 }
 
 
+def thesis_single(local, pos, heading):
+    """The thesis rule's (move, target), without the route the engine keeps."""
+    planned = plan_thesis_target(local, pos, heading)
+    return None if planned is None else planned[:2]
+
+
 class Study(Simulation):
     variant = "shipped"
 
@@ -216,9 +222,9 @@ class Study(Simulation):
         for group in self.groups:
             members = [self.robots[i] for i in group.members]
             if self.config.strategy == "thesis":
-                plans = [plan_thesis_target(group.map, r.frame_pos, r.heading) for r in members]
+                plans = [thesis_single(group.map, r.frame_pos, r.heading) for r in members]
             elif len(members) == 1:
-                single = pocket_single if self.variant == "single-pocket" else plan_thesis_target
+                single = pocket_single if self.variant == "single-pocket" else thesis_single
                 plans = [single(group.map, r.frame_pos, r.heading) for r in members]
             else:
                 plans = GROUP[self.variant](
