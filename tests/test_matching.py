@@ -131,3 +131,16 @@ def test_packed_bound_counts_walls_on_walls_and_landmarks_on_landmarks(seed, ws)
             landmarks = np.sum((x[i] >= 0) & (y[j] >= 0))
             agree = np.sum((x[i] == y[j]) & (x[i] >= WALL))
             assert bound[i, j] == walls + landmarks >= agree
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 8), st.sampled_from([(0, 0), (0, 40), (2, 3)]))
+def test_box_sums_equal_window_sums(seed, ws, extra):
+    """Both ways of summing (band products on small images, shifted adds otherwise)."""
+    rng = np.random.default_rng(seed)
+    lead = () if extra == (0, 0) or extra == (0, 40) else extra
+    grow = 40 if extra == (0, 40) else 0
+    shape = (*lead, ws + grow + int(rng.integers(0, 9)), ws + grow + int(rng.integers(0, 9)))
+    images = rng.random(shape) < 0.5
+    windows = np.lib.stride_tricks.sliding_window_view(images, (ws, ws), axis=(-2, -1))
+    assert np.array_equal(matching.box_sums(images, ws), windows.sum(axis=(-2, -1)))

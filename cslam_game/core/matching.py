@@ -273,7 +273,8 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
     if len(wa.cells) == 0 or len(wb.cells) == 0:
         return None
     need = max(wa.need, wb.need)
-    if need >= 1:  # only pairs reaching need can be returned: filter by the bound first
+    if need >= 1 and len(wa.cells) * len(wb.cells) * wa.ws**2 > DIRECT_CELLS:
+        # only pairs reaching need can be returned: filter by the bound first
         i, j, agree = pairs_at_least(wa, None, wb, None, need)
         if len(agree) == 0:
             return None
@@ -281,7 +282,7 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
         ia, ib = int(i[first]), int(j[first])
         a_window = (int(wa.rows[ia]), int(wa.cols[ia]))
         return Match(int(agree[first]), wa.ws, a_window, (int(wb.rows[ib]), int(wb.cols[ib])))
-    scores = agreement(wa, wb)
+    scores = agreement(wa, wb)  # few pairs (or AP 0): score them all at once
     flat = int(scores.argmax())
     ia, ib = divmod(flat, scores.shape[1])
     agree = int(scores[ia, ib])
@@ -337,11 +338,15 @@ def box_sums(images: np.ndarray, ws: int) -> np.ndarray:
     """WS x WS window sums of boolean images over the last two axes, as small unsigned ints.
 
     Summed as WS shifted slices per axis: plain vector additions of one-byte
-    values, far faster than running sums along an inner axis.
+    values, far faster than running sums along an inner axis. A small single
+    image is summed as two products with 0/1 band matrices instead (exact float32
+    counts): two calls instead of 2 x WS.
     """
+    h, w = images.shape[-2:]
+    if images.ndim == 2 and h * w <= BAND_CELLS:
+        return _band(h, ws) @ images.astype(np.float32) @ _band(w, ws).T
     dtype = np.uint8 if ws * ws <= 255 else np.uint16
     data = images.view(np.uint8) if dtype is np.uint8 else images.astype(dtype)
-    h, w = images.shape[-2:]
     rows = data[..., : h - ws + 1, :].copy()
     for u in range(1, ws):
         rows += data[..., u : u + h - ws + 1, :]
@@ -349,6 +354,18 @@ def box_sums(images: np.ndarray, ws: int) -> np.ndarray:
     for v in range(1, ws):
         out += rows[..., :, v : v + w - ws + 1]
     return out
+
+
+#: a single image of up to this many cells is box-summed by band matrix products
+BAND_CELLS = 48 * 48
+
+
+@lru_cache(maxsize=256)
+def _band(n: int, ws: int) -> np.ndarray:
+    """(n - ws + 1, n) float32: row i has ones in columns i .. i + ws - 1."""
+    start = np.arange(n - ws + 1)[:, None]
+    cols = np.arange(n)[None, :]
+    return ((cols >= start) & (cols < start + ws)).astype(np.float32)
 
 
 class _Best:
