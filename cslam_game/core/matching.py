@@ -142,10 +142,14 @@ def onehot(cells: np.ndarray, channels: int) -> np.ndarray:
     float32 for any window of up to 2^24 cells.
     """
     n, size = cells.shape
-    out = np.zeros((n, size, channels), dtype=np.float32)
-    rows, pos = np.nonzero(cells >= WALL)
-    out[rows, pos, cells[rows, pos].astype(np.intp) + 1] = 1.0
-    return out.reshape(n, size * channels)
+    hot = cells[:, :, None] == _channel_codes(channels)  # unknown and yellow match no channel
+    return hot.reshape(n, size * channels).astype(np.float32)
+
+
+@lru_cache(maxsize=64)
+def _channel_codes(channels: int) -> np.ndarray:
+    """The code of each one-hot channel: wall, then landmark values 0 .. channels - 2."""
+    return np.arange(WALL, channels - 1, dtype=np.int8)
 
 
 def agreement(x: Windows, y: Windows) -> np.ndarray:
