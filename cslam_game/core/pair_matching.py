@@ -118,16 +118,18 @@ class PairMatcher:
         parts = [kept]
         if len(ca.index):  # A's dirty windows against every turned window of B
             fresh = _reaching(wa, ca.index, wb, None, self.need)
-            fresh[:, 0] = ca.index[fresh[:, 0]]
-            parts.append(_listed(fresh, wa, a, b, stack))
+            if len(fresh):
+                fresh[:, 0] = ca.index[fresh[:, 0]]
+                parts.append(_listed(fresh, wa, a, b, stack))
         if len(cb.index):  # B's dirty windows (every turn) against A's clean ones, from B's side
             jb = np.flatnonzero(stack.tiled(cb.dirty))
             flipped = _reaching(wb, jb, wa, None, self.need)
-            if len(ca.index):
+            if len(flipped) and len(ca.index):
                 flipped = flipped[~ca.dirty[flipped[:, 1]]]
-            fresh = np.stack([flipped[:, 1], jb[flipped[:, 0]], flipped[:, 2]], axis=1)
-            parts.append(_listed(fresh, wa, a, b, stack))
-        return np.concatenate(parts)
+            if len(flipped):
+                fresh = _columns(flipped[:, 1], jb[flipped[:, 0]], flipped[:, 2])
+                parts.append(_listed(fresh, wa, a, b, stack))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
 def _listed(pairs: np.ndarray, wa: Windows, a: LocalMap, b: LocalMap, stack: TurnStack):
