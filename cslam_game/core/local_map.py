@@ -75,7 +75,7 @@ class LocalMap:
         r, c = row + self.origin[0], col + self.origin[1]
         h, w = self.grid.shape
         if 0 <= r < h and 0 <= c < w:
-            return int(self.grid[r, c])
+            return self.grid.item(r, c)
         return UNKNOWN
 
     def set(self, row: int, col: int, code: int) -> None:
@@ -84,7 +84,7 @@ class LocalMap:
         if not (0 <= r < h and 0 <= c < w):
             self._grow_to(row, col)
             r, c = row + self.origin[0], col + self.origin[1]
-        old = int(self.grid[r, c])
+        old = self.grid.item(r, c)
         if old == code:
             return
         self.grid[r, c] = code

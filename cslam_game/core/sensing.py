@@ -45,7 +45,7 @@ def sense(
         elif known != WALL:
             inconsistencies += known >= YELLOW  # map said free
             local.set(fr + dr, fc + dc, WALL)
-    value = int(values[mask])
+    value = values.item(mask)
     known = local.get(fr, fc)
     if known != value:
         inconsistencies += known == WALL or known >= 0
