@@ -58,3 +58,14 @@ def test_visited_neighbour_keeps_its_value():
     sense(W, (1, 2), local, (0, 1), values)
     assert local.get(0, 0) == 6  # not turned back to yellow
     assert local.yellow == int(np.count_nonzero(local.grid == YELLOW))
+
+
+def test_around_reads_the_four_neighbours_then_the_cell_inside_and_at_the_edge():
+    grid = np.arange(20, dtype=np.int8).reshape(4, 5)
+    m = LocalMap(grid, (1, 1))
+    for row in range(-2, 4):
+        for col in range(-2, 5):
+            expected = tuple(
+                m.get(row + dr, col + dc) for dr, dc in [(-1, 0), (0, 1), (1, 0), (0, -1), (0, 0)]
+            )
+            assert m.around(row, col) == expected

@@ -78,6 +78,26 @@ class LocalMap:
             return self.grid.item(r, c)
         return UNKNOWN
 
+    def around(self, row: int, col: int) -> tuple[int, int, int, int, int]:
+        """Codes of the N, E, S, W neighbours of frame (row, col), then of the cell itself.
+
+        Sensing and planning read these five on every step of every robot: one
+        bounds check for all five where the cell lies inside the map.
+        """
+        r, c = row + self.origin[0], col + self.origin[1]
+        h, w = self.grid.shape
+        if 0 < r < h - 1 and 0 < c < w - 1:
+            item = self.grid.item
+            return item(r - 1, c), item(r, c + 1), item(r + 1, c), item(r, c - 1), item(r, c)
+        get = self.get
+        return (
+            get(row - 1, col),
+            get(row, col + 1),
+            get(row + 1, col),
+            get(row, col - 1),
+            get(row, col),
+        )
+
     def set(self, row: int, col: int, code: int) -> None:
         r, c = row + self.origin[0], col + self.origin[1]
         h, w = self.grid.shape

@@ -25,10 +25,9 @@ PREFERENCE = {h: (h.left(), h, h.right(), h.back()) for h in Heading}
 
 def neighbour_yellow(local: LocalMap, pos: tuple[int, int], heading: Heading) -> Heading | None:
     """The preferred neighbouring yellow field (left, straight, right, back), if any."""
-    r, c = pos
+    codes = local.around(*pos)
     for d in PREFERENCE[heading]:
-        dr, dc = DIRECTIONS[d]
-        if local.get(r + dr, c + dc) == YELLOW:
+        if codes[d] == YELLOW:
             return d
     return None
 

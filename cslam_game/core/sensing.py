@@ -35,8 +35,8 @@ def sense(
     if turn:
         mask = rotate_mask_cw(mask, -turn)
     inconsistencies = 0
-    for (dr, dc), bit in zip(DIRECTIONS, MASK_BITS):
-        known = local.get(fr + dr, fc + dc)
+    *neighbours, here = local.around(fr, fc)
+    for (dr, dc), bit, known in zip(DIRECTIONS, MASK_BITS, neighbours):
         if mask & bit:
             if known == WALL:
                 inconsistencies += 1
@@ -46,8 +46,7 @@ def sense(
             inconsistencies += known >= YELLOW  # map said free
             local.set(fr + dr, fc + dc, WALL)
     value = values.item(mask)
-    known = local.get(fr, fc)
-    if known != value:
-        inconsistencies += known == WALL or known >= 0
+    if here != value:
+        inconsistencies += here == WALL or here >= 0
         local.set(fr, fc, value)
     return inconsistencies
