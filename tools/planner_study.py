@@ -180,6 +180,172 @@ def spare_idle(local, positions, previous, headings):
     return path_discount(local, positions, previous, headings, spare_idle=True)
 
 
+def unknown_behind(local, fields, radius):
+    """Per yellow field: the set of unknown cells reachable from it through unknown cells
+    in at most ``radius`` moves (cells outside the known extent count as unknown)."""
+    grid = local.grid
+    h, w = grid.shape
+    oy, ox = local.origin
+    out = []
+    for fr, fc in fields:
+        start = (fr + oy, fc + ox)
+        seen, frontier = {start}, [start]
+        cells = set()
+        for _ in range(radius):
+            nxt = []
+            for r, c in frontier:
+                for dr, dc in DIRECTIONS:
+                    cell = (r + dr, c + dc)
+                    if cell in seen:
+                        continue
+                    seen.add(cell)
+                    rr, cc = cell
+                    inside = 0 <= rr < h and 0 <= cc < w
+                    if not inside or grid[rr, cc] == UNKNOWN:
+                        cells.add(cell)
+                        nxt.append(cell)
+            frontier = nxt
+        out.append(cells)
+    return out
+
+
+def _membership(sets):
+    """Sets of cells -> boolean matrix (fields x distinct cells)."""
+    index = {}
+    for cells in sets:
+        for cell in cells:
+            index.setdefault(cell, len(index))
+    member = np.zeros((len(sets), max(len(index), 1)), bool)
+    for k, cells in enumerate(sets):
+        member[k, [index[c] for c in cells]] = True
+    return member
+
+
+def gain_utility(local, positions, previous, headings, radius=4, weight=0.025, idle=False):
+    """Shipped utility rule plus ``weight`` per unknown cell behind a field (within ``radius``);
+    cells behind an assigned target stop counting for the others (Simmons et al. 2000).
+    ``idle``: a robot left without an unclaimed field heads for the biggest region instead."""
+    fields, dist, move, _ = distances(local, positions, False)
+    plan = [(None, None)] * len(positions)
+    if not fields:
+        return plan
+    member = _membership(unknown_behind(local, fields, radius))
+    size = member.sum(axis=1)
+    covered = np.zeros(member.shape[1], bool)
+    cells = np.array(fields)
+    value = np.where(dist >= FAR, -np.inf, -0.05 * dist)
+    for i, prev in enumerate(previous):
+        if prev in fields and np.isfinite(value[i, fields.index(prev)]):
+            value[i, fields.index(prev)] += 0.1
+    base, claimed = np.ones(len(fields)), np.zeros(len(fields), bool)
+    for _ in positions:
+        utility = base + weight * (member & ~covered).sum(axis=1)
+        score = utility[None, :] + value
+        open_for = np.where(~claimed & np.isfinite(value), score, -np.inf)
+        has_open = np.isfinite(open_for).any(axis=1, keepdims=True)
+        if idle:  # nothing open: the biggest region's field, nearest first
+            share = np.where(np.isfinite(value), size[None, :] + 0.001 * value, -np.inf)
+            share = share - 1e6  # after every open assignment
+        else:
+            share = score
+        score = np.where(has_open, open_for, share)
+        if not np.isfinite(score).any():
+            break
+        i, k = np.unravel_index(int(np.argmax(score)), score.shape)
+        plan[i] = (HEADINGS[move[i, k]], fields[k])
+        value[i], claimed[k] = -np.inf, True
+        covered |= member[k]
+        base -= np.clip(1 - np.abs(cells - cells[k]).sum(axis=1) / 4, 0, None)
+    return plan
+
+
+def gain_idle(local, positions, previous, headings):
+    return gain_utility(local, positions, previous, headings, idle=True)
+
+
+def region_makespan(local, positions, previous, headings, radius=4, free_share=0.5):
+    """Regions = yellow fields whose unknown cells (within ``radius``) overlap; a region's work
+    = its yellow fields + ``free_share`` x its unknown cells. Robots are given to regions one at
+    a time: unstaffed regions biggest first, each to its nearest free robot (2 steps of
+    hysteresis for the region of its previous target); once all are staffed, to the region with
+    the latest finish (distance + work / robots). Inside a region, the shipped rule."""
+    fields, dist, move, _ = distances(local, positions, False)
+    plan = [(None, None)] * len(positions)
+    if not fields:
+        return plan
+    member = _membership(unknown_behind(local, fields, radius))
+    parent = list(range(len(fields)))
+
+    def root(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    cells = np.array(fields)
+    touch = (member.astype(int) @ member.T.astype(int)) > 0
+    touch |= np.abs(cells[:, None, :] - cells[None, :, :]).sum(axis=2) <= 1
+    for a, b in zip(*np.nonzero(np.triu(touch, 1))):
+        parent[root(a)] = root(b)
+    label = np.array([root(k) for k in range(len(fields))])
+    regions = sorted(set(label.tolist()))
+    of = [np.flatnonzero(label == r) for r in regions]
+    work = np.array([len(ks) + free_share * member[ks].any(axis=0).sum() for ks in of])
+    near = np.array([dist[:, ks].min(axis=1) for ks in of]).T  # robots x regions
+    prev_region = [
+        int(np.flatnonzero([fields.index(p) in ks for ks in of])[0]) if p in fields else -1
+        for p in previous
+    ]
+    cost = near.astype(float)
+    for i, g in enumerate(prev_region):
+        if g >= 0:
+            cost[i, g] -= 2  # hysteresis: ~the shipped 0.1 utility = 2 steps
+    cost[near >= FAR] = np.inf
+    crew: list[list[int]] = [[] for _ in regions]
+    free = set(range(len(positions)))
+
+    def finish(g, team):
+        return min(cost[i, g] for i in team) + work[g] / len(team) if team else np.inf
+
+    while free:
+        order = sorted(
+            range(len(regions)),
+            key=lambda g: (-finish(g, crew[g]), -work[g]),
+        )
+        placed = False
+        for g in order:
+            options = [i for i in free if np.isfinite(cost[i, g])]
+            if options:
+                i = min(options, key=lambda i: (finish(g, crew[g] + [i]), cost[i, g], i))
+                crew[g].append(i)
+                free.discard(i)
+                placed = True
+                break
+        if not placed:
+            break
+    value = np.where(dist >= FAR, -np.inf, -0.05 * dist)
+    for i, prev in enumerate(previous):
+        if prev in fields and np.isfinite(value[i, fields.index(prev)]):
+            value[i, fields.index(prev)] += 0.1
+    for g, team in enumerate(crew):
+        ks = of[g]
+        utility, claimed = np.ones(len(ks)), np.zeros(len(ks), bool)
+        sub = value[np.ix_(team, ks)] if team else None
+        for _ in team:
+            score = utility[None, :] + sub
+            open_for = np.where(~claimed & np.isfinite(sub), score, -np.inf)
+            has_open = np.isfinite(open_for).any(axis=1, keepdims=True)
+            score = np.where(has_open, open_for, score)
+            if not np.isfinite(score).any():
+                break
+            j, k = np.unravel_index(int(np.argmax(score)), score.shape)
+            i = team[j]
+            plan[i] = (HEADINGS[move[i, ks[k]]], fields[ks[k]])
+            sub[j], claimed[k] = -np.inf, True
+            utility -= np.clip(1 - np.abs(cells[ks] - cells[ks[k]]).sum(axis=1) / 4, 0, None)
+    return plan
+
+
 def shipped(local, positions, previous, headings):
     return assign_targets(local, positions, previous)
 
@@ -205,6 +371,12 @@ GROUP = {
     "path-discount": path_discount,
     "spare-idle": spare_idle,
     "single-pocket": shipped,
+    "gain-r4-w025": gain_utility,
+    "gain-r4-w05": lambda *a: gain_utility(*a, weight=0.05),
+    "gain-r6-w025": lambda *a: gain_utility(*a, radius=6),
+    "gain-idle": gain_idle,
+    "region-makespan": region_makespan,
+    "idle-to-region": lambda *a: gain_utility(*a, weight=0.0, idle=True),
 }
 
 
