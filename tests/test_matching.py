@@ -144,3 +144,11 @@ def test_box_sums_equal_window_sums(seed, ws, extra):
     images = rng.random(shape) < 0.5
     windows = np.lib.stride_tricks.sliding_window_view(images, (ws, ws), axis=(-2, -1))
     assert np.array_equal(matching.box_sums(images, ws), windows.sum(axis=(-2, -1)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(0, 9), st.integers(0, 9))
+def test_nonzero_2d_equals_numpy(seed, h, w):
+    mask = np.random.default_rng(seed).random((h, w)) < 0.3
+    got, expected = matching.nonzero_2d(mask), np.nonzero(mask)
+    assert all(np.array_equal(g, e) and g.dtype == e.dtype for g, e in zip(got, expected))

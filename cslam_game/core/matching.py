@@ -146,6 +146,14 @@ def onehot(cells: np.ndarray, channels: int) -> np.ndarray:
     return hot.reshape(n, size * channels).astype(np.float32)
 
 
+def nonzero_2d(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.nonzero`` of a 2-D mask, row-major: the same arrays, 4x faster on small masks
+    (numpy's n-dimensional path costs ~10 us a call; the flat one ~1 us)."""
+    if mask.shape[1] == 0:
+        return np.zeros(0, np.intp), np.zeros(0, np.intp)
+    return np.divmod(np.flatnonzero(mask), mask.shape[1])
+
+
 @lru_cache(maxsize=64)
 def _channel_codes(channels: int) -> np.ndarray:
     """The code of each one-hot channel: wall, then landmark values 0 .. channels - 2."""
@@ -195,12 +203,12 @@ _NO_PAIRS = (np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0, np.intp))
 
 def _block_pairs(xb, xs, yb, ys, need: int, channels: int):
     """One block of ``pairs_at_least``: ``xs`` are sure cells (see ``Windows.sure``)."""
-    i, j = np.nonzero(_common_bits(xb, yb) >= need)
+    i, j = nonzero_2d(_common_bits(xb, yb) >= need)
     if len(i) == 0:
         return _NO_PAIRS
     if len(i) > GATHER_SHARE * len(xs) * len(ys):
         scores = onehot(xs, channels) @ onehot(ys, channels).T
-        i, j = np.nonzero(scores >= need)
+        i, j = nonzero_2d(scores >= need)
         return i, j, scores[i, j].astype(np.intp)
     agree = (xs[i] == ys[j]).sum(axis=1)
     keep = np.flatnonzero(agree >= need)
@@ -223,7 +231,7 @@ def _pairs_scored(x: Windows, ia, y: Windows, jb, need: int):
     channels = max(x.channels(), y.channels())
     xo, yo = x.onehot(channels), y.onehot(channels)
     scores = (xo if ia is None else xo[ia]) @ (yo if jb is None else yo[jb]).T
-    i, j = np.nonzero(scores >= need)
+    i, j = nonzero_2d(scores >= need)
     return i, j, scores[i, j].astype(np.intp)
 
 
@@ -235,7 +243,7 @@ def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
         none = np.zeros(0, np.intp)
         return Windows(none, none, np.zeros((0, ws * ws), np.int8), ws, need)
     counts = box_sums(informative, ws)
-    rows, cols = np.nonzero(counts >= max(need, 1))
+    rows, cols = nonzero_2d(counts >= max(need, 1))
     cells = grid.ravel()[(rows * w + cols)[:, None] + _window_offsets(ws, w)]
     return Windows(rows, cols, cells, ws, need)
 
