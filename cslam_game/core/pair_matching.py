@@ -58,6 +58,10 @@ class PairMatcher:
         self.ws, self.need = ws, need
         self._checked: _Checked | None = None
 
+    def keeps(self, wa: Windows, wb: Windows) -> bool:
+        """Is this pair large enough to keep its window pairs across steps?"""
+        return len(wa.rows) * len(wb.rows) >= INCREMENTAL_MIN
+
     def match(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> Match | None:
         """SPEC's best window pair if it reaches AP, else None. ``wa``/``wb``: candidate windows."""
         best = self.match_turns(a, b, wa, turn_stack(wb, "", (0,)))
@@ -79,7 +83,7 @@ class PairMatcher:
         above = self._update(a, b, wa, stack, seen)
         if above is None:
             return None
-        if len(wa.rows) * len(stack.windows.rows) >= INCREMENTAL_MIN and len(above) <= MAX_KEPT:
+        if self.keeps(wa, stack.windows) and len(above) <= MAX_KEPT:
             self._checked = _Checked(
                 a.uid, b.uid, len(a.log), len(b.log), a.frame_bounds(), b.frame_bounds(), above
             )
@@ -100,7 +104,7 @@ class PairMatcher:
         """Every window pair reaching AP now, or None when listing them is not worth it."""
         wb, ws = stack.windows, self.ws
         pairs = len(wa.rows) * len(wb.rows)
-        if pairs < INCREMENTAL_MIN:  # small: keep nothing; B unturned: the full matcher is cheaper
+        if not self.keeps(wa, wb):  # small: keep nothing; B unturned: the full matcher is cheaper
             if self.need < 1 or stack.turns == (0,):
                 return None
             return _listed(_tops(_reaching(wa, None, wb, None, self.need), stack), wa, a, b, stack)

@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .local_map import LocalMap
-from .matching import Match, Windows, best_match
+from .matching import Match, Windows, best_match, best_window_pair
 from .pair_matching import PairMatcher
 from .rotation import TurnCache, turn_stack, turn_windows
 
@@ -47,6 +47,11 @@ class TurnMatcher:
     def match(
         self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, cache: TurnCache
     ) -> TurnMatch | None:
+        if self.turns == (0,) and self.need >= 1 and not self._pairs.keeps(wa, wb):
+            # north headings, few window pairs: the full matcher, with no bookkeeping to keep
+            # (the incremental matcher's state stays exact when it skips a comparison)
+            m = best_window_pair(wa, wb)
+            return None if m is None else TurnMatch(m, 0, b)
         best = self._pairs.match_turns(a, b, wa, turn_stack(wb, cache.table_name, self.turns))
         if best is None:  # not worth listing pairs: the full matcher, turn by turn
             best = {k: self._full(a, b, wa, wb, cache, k) for k in self.turns}
