@@ -12,9 +12,12 @@ from cslam_game.core.pair_matching import PairMatcher
 from tests.reference import reference_best_match
 
 
-def run_all(incremental: bool, cases) -> list[dict]:
+def run_all(incremental: bool | int, cases) -> list[dict]:
+    """``incremental``: True (always), False (never), or the pair count from which it is."""
     old = pair_matching.INCREMENTAL_MIN
-    pair_matching.INCREMENTAL_MIN = 0 if incremental else 10**18
+    if isinstance(incremental, bool):
+        incremental = 0 if incremental else 10**18
+    pair_matching.INCREMENTAL_MIN = incremental
     try:
         return [Simulation(cfg).run().behaviour() for cfg in cases]
     finally:
@@ -29,6 +32,23 @@ def test_whole_runs_identical_with_and_without_incremental_matching():
         for s in range(3)
     ]
     assert run_all(True, cases) == run_all(False, cases)
+
+
+def test_runs_identical_when_pairs_switch_between_full_and_incremental_matching():
+    """A threshold inside the runs' pair counts, and lost exchanges: a pair's incremental
+    matcher is skipped (small pair, or no exchange this step) and resumes from its old
+    state later, looking at every change since its own last comparison."""
+    cases = [
+        SimConfig(map=m, robots=r, ap=ap, ws=ws, seed=s, headings=h, comm_loss=loss)
+        for m in ("map1", "rooms1")
+        for r, ap, ws in ((3, 80, 5), (5, 60, 4))
+        for h in ("north", "random")
+        for loss in (0.0, 0.6)
+        for s in range(2)
+    ]
+    full = run_all(False, cases)
+    for threshold in (15, 60, 200):
+        assert run_all(threshold, cases) == full
 
 
 @settings(max_examples=40, deadline=None)
@@ -57,3 +77,20 @@ def test_random_edits_track_the_reference(seed, ws, ap):
             assert got == best_match(a.grid, b.grid, ws, need)
     finally:
         pair_matching.INCREMENTAL_MIN = old
+
+
+def test_ap_0_with_no_agreeing_cell_gives_the_full_matchers_zero_match():
+    """At AP 0 even a pair of windows agreeing nowhere is a match (SPEC): the incremental
+    matcher, which lists pairs with agreeing cells, must hand this case to the full one."""
+    from cslam_game.core.local_map import WALL
+    from cslam_game.core.rotation import TurnCache
+    from cslam_game.core.turn_matching import TurnMatcher
+
+    a = LocalMap(np.full((20, 20), WALL, np.int8), (0, 0))
+    b = LocalMap(np.zeros((20, 20), np.int8), (0, 0))
+    wa, wb = candidate_windows(a.grid, 3, 0), candidate_windows(b.grid, 3, 0)
+    expected = best_match(a.grid, b.grid, 3, 0)
+    assert expected is not None and expected.agree == 0
+    for turns in ((0,), (0, 1, 2, 3)):
+        got = TurnMatcher(3, 0, turns).match(a, b, wa, wb, TurnCache("thesis"))
+        assert got is not None and got.match == expected and got.turn == 0

@@ -45,13 +45,16 @@ def test_bounded_matcher_equals_reference_at_every_ap(share, monkeypatch):
     from tests.reference import reference_best_match
 
     monkeypatch.setattr(matching, "GATHER_SHARE", share)
+    monkeypatch.setattr(
+        matching, "DIRECT_CELLS", 0
+    )  # the bound and the block loop, not one product
     rng = np.random.default_rng(7)
     codes = [-3, -2, -1, 0, 1, 2, 5]
     for _ in range(150):
-        a = rng.choice(codes, size=rng.integers(3, 9, 2)).astype(np.int8)
-        b = rng.choice(codes, size=rng.integers(3, 9, 2)).astype(np.int8)
+        a = rng.choice(codes, size=rng.integers(3, 11, 2)).astype(np.int8)
+        b = rng.choice(codes, size=rng.integers(3, 11, 2)).astype(np.int8)
         b[:3, :3] = a[:3, :3]
-        ws = int(rng.integers(2, 4))
+        ws = int(rng.integers(2, min(*a.shape, *b.shape, 7)))  # up to 6: two-word bit bound
         need = int(rng.integers(1, ws * ws + 1))
         ref = reference_best_match(a.tolist(), b.tolist(), ws)
         got = best_match(a, b, ws, need)

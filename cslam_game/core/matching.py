@@ -82,7 +82,8 @@ class Windows:
     cells: np.ndarray  #: (n, ws * ws) the windows' codes
     ws: int
     need: int
-    #: derived arrays, built on first use and dropped with the windows (one map version)
+    #: derived arrays (one-hot rows, packed bits, sure cells, what changed, turn stacks),
+    #: built on first use and dropped with the windows (one map version)
     _onehot: dict = field(default_factory=dict, compare=False, repr=False)
 
     def onehot(self, channels: int) -> np.ndarray:
@@ -97,15 +98,6 @@ class Windows:
         got = self._onehot.get("sure")
         if got is None:
             got = self._onehot["sure"] = np.where(self.cells >= WALL, self.cells, NEVER)
-        return got
-
-    def frame(self, origin: tuple[int, int]) -> np.ndarray:
-        """(n, 2) the windows' top-left cells in frame coordinates of a map at ``origin``."""
-        key = ("frame", origin)
-        got = self._onehot.get(key)
-        if got is None:
-            got = np.stack([self.rows - origin[0], self.cols - origin[1]], axis=1)
-            self._onehot[key] = got
         return got
 
     def channels(self) -> int:
@@ -157,7 +149,7 @@ def nonzero_2d(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 @lru_cache(maxsize=64)
 def _channel_codes(channels: int) -> np.ndarray:
     """The code of each one-hot channel: wall, then landmark values 0 .. channels - 2."""
-    return np.arange(WALL, channels - 1, dtype=np.int8)
+    return _frozen(np.arange(WALL, channels - 1, dtype=np.int8))
 
 
 def agreement(x: Windows, y: Windows) -> np.ndarray:
@@ -166,13 +158,15 @@ def agreement(x: Windows, y: Windows) -> np.ndarray:
     return x.onehot(channels) @ y.onehot(channels).T
 
 
+#: bytes of the AND image per block of window pairs (bounds memory)
+BLOCK = 1 << 22
 #: up to this many (window pair x cell) comparisons, score every pair exactly at once
 DIRECT_CELLS = 1 << 14
 #: exact scoring by gathering cells pays while fewer than this share of pairs pass the bound
 GATHER_SHARE = 0.15
 
 
-def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 22):
+def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = BLOCK):
     """Window pairs agreeing on at least ``need`` >= 1 cells: (i, j, agree), row-major.
 
     ``ia``/``jb`` select subsets (None: all); i and j index the subsets. The wall /
@@ -187,27 +181,32 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = 1 << 
     if not len(xs) or not len(ys):
         return _NO_PAIRS
     channels = max(x.channels(), y.channels())
+    y_hot = (y, jb)  # for B's one-hot rows, should a block need them
     step = max(1, block // (8 * len(ys) * xb.shape[1]))  # bytes of the AND image
     if len(xs) <= step:
-        return _block_pairs(xb, xs, yb, ys, need, channels)
+        return _block_pairs(xb, xs, yb, ys, need, channels, y_hot)
+    starts = range(0, len(xs), step)
     parts = [
-        _block_pairs(xb[start : start + step], xs[start : start + step], yb, ys, need, channels)
-        for start in range(0, len(xs), step)
+        _block_pairs(xb[k : k + step], xs[k : k + step], yb, ys, need, channels, y_hot)
+        for k in starts
     ]
-    i = np.concatenate([part[0] + start for part, start in zip(parts, range(0, len(xs), step))])
+    i = np.concatenate([part[0] + k for part, k in zip(parts, starts)])
     return i, np.concatenate([part[1] for part in parts]), np.concatenate([p[2] for p in parts])
 
 
 _NO_PAIRS = (np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0, np.intp))
 
 
-def _block_pairs(xb, xs, yb, ys, need: int, channels: int):
-    """One block of ``pairs_at_least``: ``xs`` are sure cells (see ``Windows.sure``)."""
+def _block_pairs(xb, xs, yb, ys, need: int, channels: int, y_hot):
+    """One block of ``pairs_at_least``: ``xs`` are sure cells (see ``Windows.sure``);
+    ``y_hot`` = (B's windows, subset): its one-hot rows, cached for a whole list."""
     i, j = nonzero_2d(_common_bits(xb, yb) >= need)
     if len(i) == 0:
         return _NO_PAIRS
     if len(i) > GATHER_SHARE * len(xs) * len(ys):
-        scores = onehot(xs, channels) @ onehot(ys, channels).T
+        y, jb = y_hot
+        y_rows = y.onehot(channels) if jb is None else onehot(ys, channels)
+        scores = onehot(xs, channels) @ y_rows.T
         i, j = nonzero_2d(scores >= need)
         return i, j, scores[i, j].astype(np.intp)
     agree = (xs[i] == ys[j]).sum(axis=1)
@@ -248,10 +247,16 @@ def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
     return Windows(rows, cols, cells, ws, need)
 
 
+def _frozen(array: np.ndarray) -> np.ndarray:
+    """A cached array, read-only: every caller shares it."""
+    array.flags.writeable = False
+    return array
+
+
 @lru_cache(maxsize=64)
 def _window_offsets(ws: int, width: int) -> np.ndarray:
     """Flat offsets of a window's cells from its top-left cell, in a grid of ``width``."""
-    return (np.arange(ws)[:, None] * width + np.arange(ws)[None, :]).ravel()
+    return _frozen((np.arange(ws)[:, None] * width + np.arange(ws)[None, :]).ravel())
 
 
 def best_match(
@@ -347,12 +352,12 @@ def _window_scores(block: np.ndarray, a: np.ndarray, ws: int) -> np.ndarray:
 
 
 def box_sums(images: np.ndarray, ws: int) -> np.ndarray:
-    """WS x WS window sums of boolean images over the last two axes, as small unsigned ints.
+    """WS x WS window sums of boolean images over the last two axes.
 
     Summed as WS shifted slices per axis: plain vector additions of one-byte
-    values, far faster than running sums along an inner axis. A small single
-    image is summed as two products with 0/1 band matrices instead (exact float32
-    counts): two calls instead of 2 x WS.
+    values (small unsigned ints), far faster than running sums along an inner
+    axis. A small single image is summed as two products with 0/1 band matrices
+    instead: two calls instead of 2 x WS, the counts exact in float32.
     """
     h, w = images.shape[-2:]
     if images.ndim == 2 and h * w <= BAND_CELLS:
@@ -377,7 +382,7 @@ def _band(n: int, ws: int) -> np.ndarray:
     """(n - ws + 1, n) float32: row i has ones in columns i .. i + ws - 1."""
     start = np.arange(n - ws + 1)[:, None]
     cols = np.arange(n)[None, :]
-    return ((cols >= start) & (cols < start + ws)).astype(np.float32)
+    return _frozen(((cols >= start) & (cols < start + ws)).astype(np.float32))
 
 
 class _Best:

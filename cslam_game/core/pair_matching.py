@@ -22,8 +22,6 @@ from .local_map import LocalMap
 from .matching import Match, Windows, best_match, box_sums, pairs_at_least
 from .rotation import TurnStack, turn_corners, turn_stack
 
-#: (window x window x cell) comparisons per block
-BLOCK = 1 << 22
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
 INCREMENTAL_MIN = 2_000
 #: more window pairs above AP than this (low AP on large maps): stop keeping the list
@@ -83,6 +81,8 @@ class PairMatcher:
         above = self._update(a, b, wa, stack, seen)
         if above is None:
             return None
+        if self.need < 1 and len(above) == 0:  # AP 0 and no cell agrees anywhere: the best
+            return None  # is a pair scoring 0, which only the full matcher lists
         if self.keeps(wa, stack.windows) and len(above) <= MAX_KEPT:
             self._checked = _Checked(
                 a.uid, b.uid, len(a.log), len(b.log), a.frame_bounds(), b.frame_bounds(), above
@@ -149,7 +149,8 @@ def _listed(pairs: np.ndarray, wa: Windows, a: LocalMap, b: LocalMap, stack: Tur
 
 
 def _columns(*columns: np.ndarray) -> np.ndarray:
-    """1-D arrays of one length as the columns of an (n, k) array (np.stack costs 4x more)."""
+    """1-D arrays of one length as the columns of an (n, k) array (np.stack costs 4x more
+    on short ones)."""
     return np.array(columns, dtype=np.intp).T
 
 
@@ -238,7 +239,7 @@ def changes_since(
 def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
     """(n, 3) rows: index into the subsets of two window lists (None: all), agreeing
     cells, for the pairs reaching ``need``."""
-    i, j, agree = pairs_at_least(wa, ia, wb, jb, max(need, 1), BLOCK)
+    i, j, agree = pairs_at_least(wa, ia, wb, jb, max(need, 1))
     if len(i) == 0:
         return np.zeros((0, 3), np.intp)
     return _columns(i, j, agree)

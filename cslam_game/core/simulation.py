@@ -28,7 +28,6 @@ from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import overlap_conflicts
-from .pair_matching import PairMatcher
 from .planning import Route, plan_thesis_target
 from .result import MergeRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turned_map
@@ -49,7 +48,7 @@ class Robot:
     trail: list[tuple[int, int]] = field(default_factory=list)
     #: the yellow field it heads for, in its group's frame (None: nothing to explore)
     target: tuple[int, int] | None = None
-    #: the thesis planner's last search path, reused while the map does not change
+    #: the thesis planner's last search path, reused while no change to the map can alter it
     route: Route | None = None
     #: with the merge guard: the robot's own observations, in its own frame, and its pose there
     own: LocalMap | None = None
@@ -99,7 +98,7 @@ class Simulation:
         self.elapsed_s = 0.0
         self._match_cache: dict[tuple[int, int], tuple[tuple, Match | None]] = {}
         self._window_cache: dict[int, tuple[int, Windows]] = {}
-        self._pair_matchers: dict[tuple[int, int], PairMatcher] = {}
+        self._pair_matchers: dict[tuple[int, int], TurnMatcher] = {}
         self._setup_headings_and_radio()
         t0 = time.perf_counter()
         for robot in self.robots:
