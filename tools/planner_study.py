@@ -74,15 +74,31 @@ def nearest(local, positions, previous, headings):
     cost = np.where(dist >= FAR, np.inf, dist + 0.001 * rank)
     robots, open_ = np.ones(len(positions), bool), np.ones(len(fields), bool)
     for _ in positions:
-        sub = np.where(robots[:, None] & open_[None, :], cost, np.inf)
-        if not np.isfinite(sub).any():
-            sub = np.where(robots[:, None], cost, np.inf)
-            if not np.isfinite(sub).any():
-                break
+        sub = open_costs(robots, open_, cost)
+        if sub is None:
+            break
         i, k = np.unravel_index(int(np.argmin(sub)), sub.shape)
         plan[i] = (HEADINGS[move[i, k]], fields[k])
         robots[i], open_[k] = False, False
     return plan
+
+
+def shipped_values(dist, fields, previous):
+    """The shipped rule's -cost per robot and field (0.05 a step), +0.1 for the previous target."""
+    value = np.where(dist >= FAR, -np.inf, -0.05 * dist)
+    for i, prev in enumerate(previous):
+        if prev in fields and np.isfinite(value[i, fields.index(prev)]):
+            value[i, fields.index(prev)] += 0.1
+    return value
+
+
+def open_costs(robots, open_, cost):
+    """Costs of free robots to unclaimed fields; to any field when none is unclaimed;
+    None when no free robot reaches a field."""
+    sub = np.where(robots[:, None] & open_[None, :], cost, np.inf)
+    if not np.isfinite(sub).any():
+        sub = np.where(robots[:, None], cost, np.inf)
+    return sub if np.isfinite(sub).any() else None
 
 
 def regret(local, positions, previous, headings):
@@ -91,11 +107,9 @@ def regret(local, positions, previous, headings):
     plan = [(None, None)] * len(positions)
     robots, open_ = np.ones(len(positions), bool), np.ones(len(fields), bool)
     for _ in positions:
-        sub = np.where(robots[:, None] & open_[None, :], dist, np.inf)
-        if not np.isfinite(sub).any():
-            sub = np.where(robots[:, None], dist, np.inf)
-            if not np.isfinite(sub).any():
-                break
+        sub = open_costs(robots, open_, dist)
+        if sub is None:
+            break
         order = np.sort(sub, axis=0)
         best = order[0]
         second = order[1] if len(order) > 1 else np.full_like(best, np.inf)
@@ -155,10 +169,7 @@ def path_discount(local, positions, previous, headings, spare_idle=False):
     plan = [(None, None)] * len(positions)
     if not fields:
         return plan
-    value = np.where(dist >= FAR, -np.inf, -0.05 * dist)
-    for i, prev in enumerate(previous):
-        if prev in fields and np.isfinite(value[i, fields.index(prev)]):
-            value[i, fields.index(prev)] += 0.1
+    value = shipped_values(dist, fields, previous)
     utility, claimed = np.ones(len(fields)), np.zeros(len(fields), bool)
     for _ in positions:
         score = utility[None, :] + value
@@ -233,10 +244,7 @@ def gain_utility(local, positions, previous, headings, radius=4, weight=0.025, i
     size = member.sum(axis=1)
     covered = np.zeros(member.shape[1], bool)
     cells = np.array(fields)
-    value = np.where(dist >= FAR, -np.inf, -0.05 * dist)
-    for i, prev in enumerate(previous):
-        if prev in fields and np.isfinite(value[i, fields.index(prev)]):
-            value[i, fields.index(prev)] += 0.1
+    value = shipped_values(dist, fields, previous)
     base, claimed = np.ones(len(fields)), np.zeros(len(fields), bool)
     for _ in positions:
         utility = base + weight * (member & ~covered).sum(axis=1)
@@ -323,10 +331,7 @@ def region_makespan(local, positions, previous, headings, radius=4, free_share=0
                 break
         if not placed:
             break
-    value = np.where(dist >= FAR, -np.inf, -0.05 * dist)
-    for i, prev in enumerate(previous):
-        if prev in fields and np.isfinite(value[i, fields.index(prev)]):
-            value[i, fields.index(prev)] += 0.1
+    value = shipped_values(dist, fields, previous)
     for g, team in enumerate(crew):
         ks = of[g]
         utility, claimed = np.ones(len(ks)), np.zeros(len(ks), bool)
