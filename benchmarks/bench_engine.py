@@ -6,8 +6,8 @@
    20x20 and 60x60 partially known maps, and the ratio, measured in this run;
 2. median time of a 5-robot run on the ~100-cell maps (target <= 10 ms);
 3. time per step of a 5-robot run on maze61 (target <= 0.2 ms).
-Run times are this process's CPU time (wall time beside it): on a shared machine
-wall time mostly measures the neighbours.
+Run times are this process's CPU time (wall time beside it), the least of three
+runs of each configuration: on a shared machine the rest measures the neighbours.
 The plain loop takes minutes at 60x60, so there it runs over the first rows of
 A's windows and is scaled by the number of rows (its work per row is uniform).
 """
@@ -75,36 +75,43 @@ def bench_matcher(side: int, ws: int, rows: int | None) -> None:
     )
 
 
-def bench_small_runs(seeds: int) -> None:
+def run_times(config: SimConfig, repeat: int) -> tuple[float, float, int]:
+    """Least CPU and wall time of ``repeat`` runs of one configuration, and its steps."""
+    cpu = wall = float("inf")
+    for _ in range(repeat):
+        c0, t0 = time.process_time(), time.perf_counter()
+        result = Simulation(config).run()
+        cpu = min(cpu, time.process_time() - c0)
+        wall = min(wall, time.perf_counter() - t0)
+    return cpu, wall, result.steps
+
+
+def bench_small_runs(seeds: int, repeat: int) -> None:
     cpu, wall = [], []
     for name in ["map1", "map2", "map3", "map4", "map5"]:
         world = load_map(resolve_map(name))
         for seed in range(seeds):
-            c0, t0 = time.process_time(), time.perf_counter()
-            Simulation(SimConfig(map=world, robots=5, seed=seed)).run()
-            cpu.append(time.process_time() - c0)
-            wall.append(time.perf_counter() - t0)
+            c, w, _ = run_times(SimConfig(map=world, robots=5, seed=seed), repeat)
+            cpu.append(c)
+            wall.append(w)
     print(
-        f"5-robot run on map1-map5 (~100 cells), {len(cpu)} runs: median "
-        f"{statistics.median(cpu) * 1e3:.2f} ms CPU, mean {statistics.mean(cpu) * 1e3:.2f} ms "
-        f"(wall median {statistics.median(wall) * 1e3:.2f} ms; target <= 10 ms; "
+        f"5-robot run on map1-map5 (~100 cells), {len(cpu)} runs (least of {repeat} each): "
+        f"median {statistics.median(cpu) * 1e3:.2f} ms CPU, mean {statistics.mean(cpu) * 1e3:.2f}"
+        f" ms (wall median {statistics.median(wall) * 1e3:.2f} ms; target <= 10 ms; "
         f"the thesis reports 3-39 s per run)"
     )
 
 
-def bench_large_steps(seeds: int) -> None:
+def bench_large_steps(seeds: int, repeat: int) -> None:
     world = load_map(resolve_map("maze61"))
     cpu, wall, steps = 0.0, 0.0, 0
     for seed in range(seeds):
-        c0, t0 = time.process_time(), time.perf_counter()
-        result = Simulation(SimConfig(map=world, robots=5, seed=seed)).run()
-        cpu += time.process_time() - c0
-        wall += time.perf_counter() - t0
-        steps += result.steps
+        c, w, n = run_times(SimConfig(map=world, robots=5, seed=seed), repeat)
+        cpu, wall, steps = cpu + c, wall + w, steps + n
     print(
-        f"5-robot run on maze61 ({world.free_cells} free cells), {seeds} runs, {steps} steps: "
-        f"{cpu / steps * 1e3:.3f} ms CPU per step (wall {wall / steps * 1e3:.3f}; "
-        f"target <= 0.2 ms)"
+        f"5-robot run on maze61 ({world.free_cells} free cells), {seeds} runs (least of "
+        f"{repeat} each), {steps} steps: {cpu / steps * 1e3:.3f} ms CPU per step "
+        f"(wall {wall / steps * 1e3:.3f}; target <= 0.2 ms)"
     )
 
 
@@ -114,8 +121,9 @@ def main() -> None:
     args = parser.parse_args()
     bench_matcher(20, 5, None)
     bench_matcher(60, 5, 1 if args.quick else 4)
-    bench_small_runs(4 if args.quick else 20)
-    bench_large_steps(1 if args.quick else 5)
+    repeat = 1 if args.quick else 3
+    bench_small_runs(4 if args.quick else 20, repeat)
+    bench_large_steps(1 if args.quick else 5, repeat)
 
 
 if __name__ == "__main__":
