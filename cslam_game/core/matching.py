@@ -206,9 +206,7 @@ def _block_pairs(xb, xs, yb, ys, need: int, channels: int, y_hot):
     if len(i) > GATHER_SHARE * len(xs) * len(ys):
         y, jb = y_hot
         y_rows = y.onehot(channels) if jb is None else onehot(ys, channels)
-        scores = onehot(xs, channels) @ y_rows.T
-        i, j = nonzero_2d(scores >= need)
-        return i, j, scores[i, j].astype(np.intp)
+        return _reaching_scores(onehot(xs, channels) @ y_rows.T, need)
     agree = (xs[i] == ys[j]).sum(axis=1)
     keep = np.flatnonzero(agree >= need)
     return i[keep], j[keep], agree[keep]
@@ -229,7 +227,11 @@ def _pairs_scored(x: Windows, ia, y: Windows, jb, need: int):
     (the bound's bookkeeping costs more than scoring every pair)."""
     channels = max(x.channels(), y.channels())
     xo, yo = x.onehot(channels), y.onehot(channels)
-    scores = (xo if ia is None else xo[ia]) @ (yo if jb is None else yo[jb]).T
+    return _reaching_scores((xo if ia is None else xo[ia]) @ (yo if jb is None else yo[jb]).T, need)
+
+
+def _reaching_scores(scores: np.ndarray, need: int):
+    """(i, j, agree) of the entries of an exact score matrix reaching ``need``, row-major."""
     i, j = nonzero_2d(scores >= need)
     return i, j, scores[i, j].astype(np.intp)
 
