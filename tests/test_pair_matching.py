@@ -94,3 +94,37 @@ def test_ap_0_with_no_agreeing_cell_gives_the_full_matchers_zero_match():
     for turns in ((0,), (0, 1, 2, 3)):
         got = TurnMatcher(3, 0, turns).match(a, b, wa, wb, TurnCache("thesis"))
         assert got is not None and got.match == expected and got.turn == 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 5), st.integers(0, 60))
+def test_touched_windows_are_those_covering_a_change_or_new_extent(seed, ws, edits):
+    """Both ways of marking touched windows (one box per changed cell, or box sums of a
+    changed image when many cells changed) against a cell-by-cell check of each window."""
+    rng = np.random.default_rng(seed)
+    local = LocalMap(np.full((ws + 1, ws), UNKNOWN, np.int8), (0, 0))
+    for _ in range(int(rng.integers(0, 6))):  # an old extent, not at the origin
+        local.set(*(int(v) for v in rng.integers(-4, 9, 2)), YELLOW)
+    cursor, bounds = len(local.log), local.frame_bounds()
+    for _ in range(edits):
+        local.set(*(int(v) for v in rng.integers(-6, 12, 2)), YELLOW)
+    o_r, o_c = local.origin
+    top, left, bottom, right = bounds
+    changed = {(r + o_r, c + o_c) for r, c in local.log[cursor:]}
+    h, w = local.grid.shape
+    expected = np.zeros((h - ws + 1, w - ws + 1), bool)
+    for pr in range(h - ws + 1):
+        for pc in range(w - ws + 1):
+            cells = {(pr + i, pc + j) for i in range(ws) for j in range(ws)}
+            old = all(
+                top <= r - o_r < bottom and left <= c - o_c < right for r, c in cells
+            )
+            expected[pr, pc] = not old or bool(cells & changed)
+    for few in (0, 10**9):  # force the image, then the boxes
+        old_few = pair_matching.FEW_CHANGES
+        pair_matching.FEW_CHANGES = few
+        try:
+            got = pair_matching._touched(local, cursor, bounds, ws)
+        finally:
+            pair_matching.FEW_CHANGES = old_few
+        assert np.array_equal(got, expected)

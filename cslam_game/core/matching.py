@@ -94,10 +94,10 @@ class Windows:
         return got
 
     def sure(self) -> np.ndarray:
-        """The cells with unknown and yellow made ``NEVER`` (cached): then equality is agreement."""
+        """``sure_cells`` of the windows (cached)."""
         got = self._onehot.get("sure")
         if got is None:
-            got = self._onehot["sure"] = np.where(self.cells >= WALL, self.cells, NEVER)
+            got = self._onehot["sure"] = sure_cells(self.cells)
         return got
 
     def channels(self) -> int:
@@ -116,13 +116,20 @@ class Windows:
         """
         got = self._onehot.get("bits")
         if got is None:
-            flags = np.concatenate([self.cells == WALL, self.cells >= 0], axis=1)
+            n, size = self.cells.shape
+            flags = np.zeros((n, 64 * -(-2 * size // 64)), bool)  # whole 64-bit words
+            np.equal(self.cells, WALL, out=flags[:, :size])
+            np.greater_equal(self.cells, 0, out=flags[:, size : 2 * size])
             packed = np.packbits(flags, axis=1, bitorder="little")
-            words = -(-packed.shape[1] // 8)
-            padded = np.zeros((len(packed), 8 * words), np.uint8)
-            padded[:, : packed.shape[1]] = packed
-            got = self._onehot["bits"] = padded.view(np.uint64)
+            got = self._onehot["bits"] = packed.view(np.uint64)
         return got
+
+
+def sure_cells(cells: np.ndarray) -> np.ndarray:
+    """Codes with unknown and yellow made ``NEVER``: then equality is agreement."""
+    sure = cells.copy()
+    sure[cells < WALL] = NEVER
+    return sure
 
 
 def onehot(cells: np.ndarray, channels: int) -> np.ndarray:
@@ -176,7 +183,7 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = BLOCK
     """
     if len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS:  # whole lists: cheap one-hot rows
         return _pairs_scored(x, ia, y, jb, need)
-    xb, xs = (x.bits(), x.sure()) if ia is None else (x.bits()[ia], x.sure()[ia])
+    xb, xs = (x.bits(), x.sure()) if ia is None else (x.bits()[ia], sure_cells(x.cells[ia]))
     yb, ys = (y.bits(), y.cells) if jb is None else (y.bits()[jb], y.cells[jb])
     if not len(xs) or not len(ys):
         return _NO_PAIRS
@@ -322,7 +329,7 @@ def best_by_translation(a: np.ndarray, b: np.ndarray, ws: int, min_agree: int = 
     views = _aligned_views(a, b, ws)
     n_r, n_c = views.shape[:2]
     best = _Best(a.shape, b.shape, ws, min_agree)
-    a = np.where(a >= WALL, a, NEVER).astype(np.int8)  # unknown and yellow agree with nothing
+    a = sure_cells(a)  # unknown and yellow agree with nothing
     if n_r * n_c * ha * wa > DENSE_LIMIT:
         bound = _overlap_totals(a, b, ws).ravel()
         probe = np.argsort(-bound, kind="stable")[:PROBE]

@@ -223,17 +223,37 @@ def changes_since(
     cached = windows._onehot.get(key)
     if cached is not None:
         return cached
-    o_r, o_c = local.origin
-    top, left, bottom, right = old_bounds
-    changed = np.ones(local.grid.shape, dtype=bool)
-    changed[top + o_r : bottom + o_r, left + o_c : right + o_c] = False
-    if cursor < len(local.log):
-        cells = np.array(local.log[cursor:], dtype=np.intp)
-        changed[cells[:, 0] + o_r, cells[:, 1] + o_c] = True
-    touched = box_sums(changed, ws) > 0
+    touched = _touched(local, cursor, old_bounds, ws)
     dirty = touched[windows.rows, windows.cols]
     got = windows._onehot[key] = Changes(dirty, np.flatnonzero(dirty), touched)
     return got
+
+
+#: up to this many changed cells, mark their windows one box each (else box-sum an image)
+FEW_CHANGES = 32
+
+
+def _touched(local: LocalMap, cursor: int, old_bounds, ws: int) -> np.ndarray:
+    """Per window position (top-left, array coordinates): does the window cover a cell
+    changed since log ``cursor`` or reach beyond the old extent ``old_bounds``?"""
+    o_r, o_c = local.origin
+    top, left, bottom, right = old_bounds
+    top, left, bottom, right = top + o_r, left + o_c, bottom + o_r, right + o_c
+    cells = local.log[cursor:]
+    if len(cells) > FEW_CHANGES:
+        changed = np.ones(local.grid.shape, dtype=bool)
+        changed[top:bottom, left:right] = False
+        at = np.array(cells, dtype=np.intp)
+        changed[at[:, 0] + o_r, at[:, 1] + o_c] = True
+        return box_sums(changed, ws) > 0
+    h, w = local.grid.shape
+    touched = np.zeros((h - ws + 1, w - ws + 1), dtype=bool)
+    touched[: max(top, 0)] = touched[max(bottom - ws + 1, 0) :] = True  # new rows
+    touched[:, : max(left, 0)] = touched[:, max(right - ws + 1, 0) :] = True  # new columns
+    for row, col in cells:  # the windows covering the cell: top-left within ws - 1 above-left
+        r, c = row + o_r, col + o_c
+        touched[max(r - ws + 1, 0) : r + 1, max(c - ws + 1, 0) : c + 1] = True
+    return touched
 
 
 def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
