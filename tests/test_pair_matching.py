@@ -116,9 +116,7 @@ def test_touched_windows_are_those_covering_a_change_or_new_extent(seed, ws, edi
     for pr in range(h - ws + 1):
         for pc in range(w - ws + 1):
             cells = {(pr + i, pc + j) for i in range(ws) for j in range(ws)}
-            old = all(
-                top <= r - o_r < bottom and left <= c - o_c < right for r, c in cells
-            )
+            old = all(top <= r - o_r < bottom and left <= c - o_c < right for r, c in cells)
             expected[pr, pc] = not old or bool(cells & changed)
     for few in (0, 10**9):  # force the image, then the boxes
         old_few = pair_matching.FEW_CHANGES
