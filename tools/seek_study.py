@@ -40,8 +40,8 @@ import planner_study  # noqa: E402
 from cslam_game import SimConfig, Simulation  # noqa: E402
 from cslam_game.core.directions import DIRECTIONS  # noqa: E402
 from cslam_game.core.guard import overlap_evidence  # noqa: E402
-from cslam_game.core.local_map import WALL, YELLOW, LocalMap  # noqa: E402
-from cslam_game.core.matching import onehot  # noqa: E402
+from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap  # noqa: E402
+from cslam_game.core.matching import box_sums, onehot  # noqa: E402
 from cslam_game.core.planning import HEADINGS, search_yellow  # noqa: E402
 
 
@@ -56,9 +56,10 @@ def _windows(grid: np.ndarray, ws: int):
     return rows, cols, view.reshape(n_r * n_c, ws * ws)
 
 
-def near_misses(a: LocalMap, b: LocalMap, ws: int, need: int, slack: int):
+def near_misses(a: LocalMap, b: LocalMap, ws: int, need: int, slack: int, only=None):
     """Seek cells of a pair of maps: (cells in A's frame, cells in B's frame), each a dict
-    frame cell -> smallest shortfall of a near-miss window pair that the cell helps close."""
+    frame cell -> smallest shortfall of a near-miss window pair that the cell helps close.
+    ``only``: keep the window pairs of this frame offset alone (diagnostic: the truth)."""
     wa, wb = _windows(a.grid, ws), _windows(b.grid, ws)
     seek_a: dict[tuple[int, int], int] = {}
     seek_b: dict[tuple[int, int], int] = {}
@@ -91,6 +92,8 @@ def near_misses(a: LocalMap, b: LocalMap, ws: int, need: int, slack: int):
     _, clash = overlap_evidence(a.grid, b.grid)
     dr, dc = ra[i] - rb[j], ca[i] - cb[j]
     ok = clash[dr % clash.shape[0], dc % clash.shape[1]] == 0
+    if only is not None:  # frame offset = array shift - A's origin + B's origin
+        ok &= (dr - a.origin[0] + b.origin[0] == only[0]) & (dc - a.origin[1] + b.origin[1] == only[1])
     i, j = i[ok], j[ok]
     for ii, jj in zip(i.tolist(), j.tolist()):
         s = int(short[ii, jj])
@@ -106,6 +109,43 @@ def near_misses(a: LocalMap, b: LocalMap, ws: int, need: int, slack: int):
     return seek_a, seek_b
 
 
+def window_gain(local: LocalMap, ws: int, need: int, slack: int) -> np.ndarray:
+    """Per cell of the map's array: how many nearly matchable windows cover it (windows
+    inside the extent with need - slack .. need - 1 informative cells)."""
+    grid = local.grid
+    h, w = grid.shape
+    gain = np.zeros((h, w), np.int32)
+    if min(h, w) < ws:
+        return gain
+    count = box_sums(grid >= WALL, ws)
+    near = ((count >= need - slack) & (count < need)).astype(np.int32)
+    # each window adds 1 to its ws x ws cells: a box sum of the padded indicator
+    padded = np.zeros((h + ws - 1, w + ws - 1), np.int32)
+    padded[ws - 1 : ws - 1 + near.shape[0], ws - 1 : ws - 1 + near.shape[1]] = near
+    c = padded.cumsum(0).cumsum(1)
+    c = np.pad(c, ((1, 0), (1, 0)))
+    return c[ws:, ws:] - c[:-ws, ws:] - c[ws:, :-ws] + c[:-ws, :-ws]
+
+
+def compact_single(local: LocalMap, robot, ws: int, need: int, weight: float, slack: int):
+    """A lone robot's (move, target): the yellow field with the least path length minus
+    ``weight`` x its window gain; ties to the thesis order (neighbours left, straight, right,
+    back, then nearest). None: no yellow field reachable."""
+    found = search_yellow(local, [robot.frame_pos])[0]
+    if not found:
+        return None
+    gain = window_gain(local, ws, need, slack)
+    oy, ox = local.origin
+    pos, heading = robot.frame_pos, robot.heading
+    rank = {d: k for k, d in enumerate(planner_study.PREFERENCE[heading])}
+    best = None
+    for cell, (d, move) in found.items():
+        key = (d - weight * gain[cell[0] + oy, cell[1] + ox], d, rank[HEADINGS[move]], cell)
+        if best is None or key < best[0]:
+            best = (key, HEADINGS[move], cell)
+    return best[1], best[2]
+
+
 class Seek(Simulation):
     """The shipped planner, with near-miss detours (``slack`` 0: the shipped planner)."""
 
@@ -115,6 +155,12 @@ class Seek(Simulation):
     per_group = 1
     #: only groups of one robot detour
     singles_only = False
+    #: diagnostic only (reads the truth): keep just the near misses at the true alignment
+    truth_filter = False
+    #: compact exploration for lone robots: weight of a yellow field's window gain (0: off)
+    compact = 0.0
+    #: a window counts as nearly matchable with at least need - ``compact_slack`` informative cells
+    compact_slack = 4
 
     def __init__(self, config, world=None):
         self.first_all = None
@@ -128,6 +174,16 @@ class Seek(Simulation):
 
     def _plan(self):
         moves = super()._plan()
+        if self.compact > 0 and len(self.groups) > 1:
+            for group in self.groups:
+                if len(group.members) == 1:
+                    robot = self.robots[group.members[0]]
+                    planned = compact_single(
+                        group.map, robot, self.config.ws, self.need, self.compact, self.compact_slack
+                    )
+                    if planned is not None:
+                        moves[robot.index], robot.target = planned
+                        robot.route = None
         if self.slack <= 0 or len(self.groups) < 2:
             return moves
         seek = {g.key: {} for g in self.groups}
@@ -137,7 +193,9 @@ class Seek(Simulation):
             stamp = (ga.map.uid, ga.map.version, gb.map.uid, gb.map.version)
             got = self._seek_cache.get((ga.key, gb.key))
             if got is None or got[0] != stamp:
-                got = (stamp, near_misses(ga.map, gb.map, self.config.ws, self.need, self.slack))
+                truth = self.true_alignment(ga, gb)[0] if self.truth_filter else None
+                found = near_misses(ga.map, gb.map, self.config.ws, self.need, self.slack, truth)
+                got = (stamp, found)
                 self._seek_cache[(ga.key, gb.key)] = got
             for group, cells in ((ga, got[1][0]), (gb, got[1][1])):
                 mine = seek[group.key]
@@ -170,6 +228,57 @@ class Seek(Simulation):
         return moves
 
 
+def true_window_scores(sim: Simulation, ga, gb):
+    """Diagnostic (reads the truth): at the true alignment, the best window's agreeing cells
+    and its agreeing-or-closable cells (landmark in one map, yellow in the other)."""
+    offset, _ = sim.true_alignment(ga, gb)
+    a, b = ga.map, gb.map
+    h, w = a.grid.shape
+    ws = sim.config.ws
+    if min(h, w) < ws:
+        return 0, 0
+    rows = np.arange(h)[:, None] - a.origin[0] - offset[0] + b.origin[0]
+    cols = np.arange(w)[None, :] - a.origin[1] - offset[1] + b.origin[1]
+    inside = (rows >= 0) & (rows < b.grid.shape[0]) & (cols >= 0) & (cols < b.grid.shape[1])
+    laid = np.full((h, w), UNKNOWN, np.int8)
+    laid[inside] = b.grid[(rows + 0 * cols)[inside], (cols + 0 * rows)[inside]]
+    agree = (a.grid == laid) & (a.grid >= WALL)
+    closable = agree | ((a.grid >= 0) & (laid == YELLOW)) | ((a.grid == YELLOW) & (laid >= 0))
+    return int(box_sums(agree, ws).max()), int(box_sums(closable, ws).max())
+
+
+class Truth(Seek):
+    """Diagnostic only (robots read the truth): how much would earlier merges save?
+
+    ``truth_slack``: merge two groups at their true alignment once the true alignment's best
+    window is within ``truth_slack`` agreeing cells of AP (-1: once the shortfall is closable by
+    visiting yellow cells = perfect near-miss verification). ``truth_at``: merge everything
+    at the truth at this step. The planner is the shipped one."""
+
+    truth_slack: int | None = None
+    truth_at: int | None = None
+
+    def _match_and_merge(self) -> None:
+        merged = True
+        while merged:
+            merged = False
+            for ga, gb in self.unmerged_pairs():
+                agree, closable = true_window_scores(self, ga, gb)
+                at_step = self.truth_at is not None and self.step_count >= self.truth_at
+                if self.truth_slack is None:
+                    ready = at_step
+                elif self.truth_slack < 0:
+                    ready = closable >= self.need
+                else:
+                    ready = agree >= self.need - self.truth_slack
+                if ready or at_step:
+                    offset, _ = self.true_alignment(ga, gb)
+                    if self.merge_groups(ga, gb, offset, agree):
+                        merged = True
+                        break
+        super()._match_and_merge()
+
+
 VARIANTS = {
     "shipped": dict(slack=0),
     "seek-s2-r4": dict(slack=2, radius=4),
@@ -179,12 +288,26 @@ VARIANTS = {
     "seek-s3-r8": dict(slack=3, radius=8),
     "seek-s3-r4-all": dict(slack=3, radius=4, per_group=5),
     "seek-s3-r4-single": dict(slack=3, radius=4, singles_only=True),
+    "compact-w05": dict(compact=0.5),
+    "compact-w1": dict(compact=1.0),
+    "compact-w2": dict(compact=2.0),
+    "compact-w1-k2": dict(compact=1.0, compact_slack=2),
+    "compact-w1+seek-s3-r4": dict(compact=1.0, slack=3, radius=4),
+    # diagnostics: read the truth, not strategies
+    "truth-seek-s5-r8": dict(slack=5, radius=8, truth_filter=True),
+    "truth-closable": dict(base=Truth, truth_slack=-1),
+    "truth-slack2": dict(base=Truth, truth_slack=2),
+    "truth-slack5": dict(base=Truth, truth_slack=5),
+    "truth-all-at-10": dict(base=Truth, truth_at=10),
+    "truth-all-at-17": dict(base=Truth, truth_at=17),
+    "truth-all-at-30": dict(base=Truth, truth_at=30),
 }
 
 
 def one(job):
     variant, world, strategy, robots, seed = job
-    cls = type("V", (Seek,), VARIANTS[variant])
+    params = dict(VARIANTS[variant])
+    cls = type("V", (params.pop("base", Seek),), params)
     config = SimConfig(
         map=world,
         robots=robots,
