@@ -38,7 +38,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import planner_study  # noqa: E402
 
 from cslam_game import SimConfig, Simulation  # noqa: E402
-from cslam_game.core.directions import DIRECTIONS  # noqa: E402
 from cslam_game.core.guard import overlap_evidence  # noqa: E402
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap  # noqa: E402
 from cslam_game.core.matching import box_sums, onehot  # noqa: E402
@@ -93,7 +92,9 @@ def near_misses(a: LocalMap, b: LocalMap, ws: int, need: int, slack: int, only=N
     dr, dc = ra[i] - rb[j], ca[i] - cb[j]
     ok = clash[dr % clash.shape[0], dc % clash.shape[1]] == 0
     if only is not None:  # frame offset = array shift - A's origin + B's origin
-        ok &= (dr - a.origin[0] + b.origin[0] == only[0]) & (dc - a.origin[1] + b.origin[1] == only[1])
+        ok &= (dr - a.origin[0] + b.origin[0] == only[0]) & (
+            dc - a.origin[1] + b.origin[1] == only[1]
+        )
     i, j = i[ok], j[ok]
     for ii, jj in zip(i.tolist(), j.tolist()):
         s = int(short[ii, jj])
@@ -136,7 +137,7 @@ def compact_single(local: LocalMap, robot, ws: int, need: int, weight: float, sl
         return None
     gain = window_gain(local, ws, need, slack)
     oy, ox = local.origin
-    pos, heading = robot.frame_pos, robot.heading
+    heading = robot.heading
     rank = {d: k for k, d in enumerate(planner_study.PREFERENCE[heading])}
     best = None
     for cell, (d, move) in found.items():
@@ -179,7 +180,12 @@ class Seek(Simulation):
                 if len(group.members) == 1:
                     robot = self.robots[group.members[0]]
                     planned = compact_single(
-                        group.map, robot, self.config.ws, self.need, self.compact, self.compact_slack
+                        group.map,
+                        robot,
+                        self.config.ws,
+                        self.need,
+                        self.compact,
+                        self.compact_slack,
                     )
                     if planned is not None:
                         moves[robot.index], robot.target = planned
@@ -214,7 +220,7 @@ class Seek(Simulation):
                 if cell in cells and d <= self.radius
             )
             used_robots, used_cells = set(), set()
-            for d, s, k, cell, move in options:
+            for _d, _s, k, cell, move in options:
                 if len(used_robots) >= self.per_group:
                     break
                 if k in used_robots or cell in used_cells:
@@ -337,7 +343,9 @@ def one(job):
 
 def worlds_for(generated: bool):
     if generated:
-        return [planner_study.generate_map(15, free=90 + (s * 7) % 31, seed=s) for s in range(201, 206)]
+        return [
+            planner_study.generate_map(15, free=90 + (s * 7) % 31, seed=s) for s in range(201, 206)
+        ]
     return [SimConfig(map=f"map{k}").load_world() for k in range(1, 6)]
 
 
@@ -350,7 +358,8 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
     worlds = worlds_for(args.generated)
-    print("| variant | case | steps | first merge | all merged (runs) | wrong merges | acc<1 | not explored |")
+    head = "variant | case | steps | first merge | all merged (runs) | wrong merges | acc<1"
+    print(f"| {head} | not explored |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
     with Pool(args.jobs) as pool:
         for variant in args.variants:
