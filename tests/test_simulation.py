@@ -167,3 +167,25 @@ def test_core_imports_without_pygame():
         "assert 'pygame' not in sys.modules, 'pygame imported'"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_merges_and_undos_carry_the_number_of_the_step_that_made_them():
+    """A merge recorded during the k-th move round is labelled k (step 0: before any move),
+    so `--max-steps k` shows exactly the merges labelled up to k."""
+    for config in (
+        SimConfig(map="map1", robots=8, ap=40, seed=0),
+        SimConfig(map="map2", robots=5, ap=40, seed=1, merge_guard=True),
+        SimConfig(map="map1", robots=2, ws=2, starts=((1, 1), (1, 1))),
+    ):
+        sim = Simulation(config)
+        assert all(m.step == 0 for m in sim.merges)
+        seen_merges, seen_undone = len(sim.merges), len(sim.undone)
+        while not sim.finished:
+            sim.step()
+            assert all(m.step == sim.step_count for m in sim.merges[seen_merges:])
+            assert all(step == sim.step_count for _, step in sim.undone[seen_undone:])
+            seen_merges, seen_undone = len(sim.merges), len(sim.undone)
+        assert seen_merges > 0
+    # one start cell, WS 2: a window of the first 3x3 maps holds 3 known cells of 4
+    same = SimConfig(map="map1", robots=2, ws=2, ap=75, starts=((1, 1), (1, 1)), max_steps=0)
+    assert [m.step for m in simulate(same).merges] == [0]  # merged before any move

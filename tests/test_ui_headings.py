@@ -21,14 +21,14 @@ from cslam_game.ui.layout import map_box
 from cslam_game.ui.snapshot import MapView
 from cslam_game.ui.stats import best_percent
 
-#: map3, seed 3: robot 5 (turn 0) merges into robot 1 (turn 1) on step 18, turned 3 times
+#: map3, seed 3: robot 5 (turn 0) merges into robot 1 (turn 1) in step 19, turned 3 times
 CONFIG = SimConfig(map="map3", robots=5, seed=3, headings="random")
-MERGE_STEP = 18  #: the record's step: the step counter moves on after the merge
+MERGE_STEP = 19  #: the move round whose matching merged them
 
 
 def step_to_merge(app):
     """Step until the merge of MERGE_STEP flashes; keep only its highlight."""
-    step_to(app, MERGE_STEP + 1)
+    step_to(app, MERGE_STEP)
     app.flashes = [f for f in app.flashes if f.event.record.step == MERGE_STEP]
     assert len(app.flashes) == 1
     return app.flashes[0].event

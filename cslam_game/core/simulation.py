@@ -118,11 +118,11 @@ class Simulation:
         moves = self._plan()
         for robot, move in zip(self.robots, moves):
             self._move(robot, move)
+        self.step_count += 1  # what follows (sensing, undoing, merging) belongs to this step
         for robot in self.robots:
             self._sense(robot)
         self._communicate()
         self._match_and_merge()
-        self.step_count += 1
         self._check_end()
         self.elapsed_s += time.perf_counter() - t0
 
