@@ -10,6 +10,7 @@ from pathlib import Path
 import pygame
 import pytest
 
+from cslam_game.ui import app as app_module
 from cslam_game.ui.app import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,9 +89,32 @@ def test_unknown_option_and_bad_size_exit_2(capsys):
     assert "WIDTHxHEIGHT" in capsys.readouterr().err
 
 
-def test_unwritable_output_exits_2(tmp_path, capsys):
-    code = main(["--headless", "--steps", "1", "--screenshot", str(tmp_path / "missing" / "x.png")])
-    assert code == 2 and "cannot write" in capsys.readouterr().err
+@pytest.mark.parametrize(
+    "option, name, message",
+    [
+        ("--screenshot", "missing/x.png", "does not exist"),
+        ("--record", "missing/x.gif", "does not exist"),
+        ("--record", ".", "is a directory"),
+        ("--record", "run.txt", "must end in .gif"),
+        ("--record", "run", "must end in .gif"),
+        ("--screenshot", "shot.gif", "must end in .png"),
+    ],
+)
+def test_unwritable_output_exits_2_before_running(
+    tmp_path, capsys, monkeypatch, option, name, message
+):
+    """Checked before the run: a bad output name must not cost the user a whole run."""
+    monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))
+    code = main(["--headless", "--steps", "1", option, str(tmp_path / name)])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("args", [["--frame-ms", "0"], ["--frame-ms", "-5"], ["--fps", "-1"]])
+def test_bad_frame_times_exit_2(capsys, monkeypatch, args):
+    monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))
+    assert main(["--headless", "--steps", "1", *args]) == 2
+    assert args[0] in capsys.readouterr().err
 
 
 def test_python_dash_m_cslam_game(tmp_path):

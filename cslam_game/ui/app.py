@@ -724,7 +724,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--record", metavar="GIF", help="headless: save an animated GIF, one frame per step"
     )
     g.add_argument(
-        "--frame-ms", type=int, default=200, help="GIF frame duration in ms (default 200)"
+        "--frame-ms", type=int, default=200, help="GIF frame duration in ms, >= 10 (default 200)"
     )
     g.add_argument(
         "--fps", type=int, default=60, help="window frame rate cap, 0 = none (default 60)"
@@ -744,6 +744,35 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+#: image formats pygame writes, by file suffix
+PNG_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga")
+
+
+def check_window_options(args: argparse.Namespace) -> None:
+    """Refuse bad output options before a run, not after it (nothing lost)."""
+    if args.steps is not None and args.steps < 0:
+        raise CslamError(f"--steps must be 0 or more, got {args.steps}")
+    if args.frame_ms < 10:  # GIF frame times are whole hundredths of a second
+        raise CslamError(f"--frame-ms must be at least 10, got {args.frame_ms}")
+    if args.fps < 0:
+        raise CslamError(f"--fps must be 0 (no cap) or more, got {args.fps}")
+    for option, path, suffixes in (
+        ("--screenshot", args.screenshot, PNG_SUFFIXES),
+        ("--record", args.record, (".gif",)),
+    ):
+        if path is not None:
+            check_output_file(option, Path(path), suffixes)
+
+
+def check_output_file(option: str, path: Path, suffixes: tuple[str, ...]) -> None:
+    if path.is_dir():
+        raise CslamError(f"{option} {path}: is a directory; give a file name")
+    if path.suffix.lower() not in suffixes:
+        raise CslamError(f"{option} {path}: the file name must end in {' or '.join(suffixes)}")
+    if not path.parent.is_dir():
+        raise CslamError(f"{option} {path}: folder {path.parent} does not exist")
+
+
 def main(argv: list[str] | None = None) -> int:
     """``cslam-game``: exit 0 on success, 2 on bad input (message, no traceback)."""
     args = build_parser().parse_args(argv)
@@ -756,8 +785,7 @@ def main(argv: list[str] | None = None) -> int:
 
         config = config_from_args(args)
         config.load_world()
-        if args.steps is not None and args.steps < 0:
-            raise CslamError(f"--steps must be 0 or more, got {args.steps}")
+        check_window_options(args)
         if headless:
             return run_headless(
                 config, args.size, args.steps, args.screenshot, args.record, args.frame_ms

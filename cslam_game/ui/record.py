@@ -45,5 +45,7 @@ class GifRecorder:
                 loop=0,
                 disposal=1,
             )
-        except OSError as err:
-            raise CslamError(f"cannot write {self.path}: {err.strerror or err}") from None
+        except (OSError, ValueError) as err:  # ValueError: a name Pillow has no format for
+            raise CslamError(
+                f"cannot write {self.path}: {getattr(err, 'strerror', None) or err}"
+            ) from None
