@@ -131,6 +131,25 @@ def test_other_columns_are_refused(finished, capsys):
     assert "columns differ" in capsys.readouterr().err
 
 
+def test_resuming_another_sweeps_folder_is_refused_and_changes_nothing(finished, capsys):
+    out, argv = finished
+    before = {name: (out / name).read_bytes() for name in ("results.csv", "experiment.json")}
+    other = [("3" if a == "2" else a) for a in argv]  # robots 3, not 2: another grid
+    capsys.readouterr()
+    assert cli(*other, "--resume") == 2
+    err = capsys.readouterr().err
+    assert "none of its 4 runs is in this sweep" in err and "robots 2" in err
+    assert {name: (out / name).read_bytes() for name in before} == before
+
+
+def test_resuming_with_more_runs_adds_the_new_seeds(finished, capsys):
+    out, argv = finished
+    more = [("6" if a == "4" else a) for a in argv]  # --runs 6: seeds 4 and 5 are new
+    assert cli(*more, "--resume") == 0
+    rows = read_rows(out / "results.csv")
+    assert sorted(int(r["seed"]) for r in rows) == list(range(6))
+
+
 def test_repeated_runs_count_once(finished, capsys):
     out, argv = finished
     results = out / "results.csv"

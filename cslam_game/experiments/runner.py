@@ -21,7 +21,7 @@ from .. import __version__
 from ..errors import CslamError
 from .executors import default_jobs, make_executor
 from .grid import Grid, build_grid, check_cells, load_worlds
-from .store import ResultStore, run_key
+from .store import ResultStore, key_of, run_key
 from .summary import summarize, write_summary
 
 ALL_MAPS = ("map1", "map2", "map3", "map4", "map5")
@@ -111,6 +111,7 @@ def run_experiment(
     out = Path(exp.out)
     with ResultStore(out / "results.csv").open(exp.resume, exp.overwrite) as store:
         tasks = exp.grid.tasks()
+        _refuse_foreign_rows(store, {run_key(cells[i], s) for i, s in tasks})
         todo = [(i, s) for i, s in tasks if run_key(cells[i], s) not in store.keys]
         kept = len(tasks) - len(todo)
         _write_meta(out / "experiment.json", exp)
@@ -141,6 +142,19 @@ def run_experiment(
 
     write_report(files[2], exp, summary, pictures)
     return Outcome(summary, len(todo), kept, notes, files + pictures, time.perf_counter() - t0)
+
+
+def _refuse_foreign_rows(store: ResultStore, keys: set) -> None:
+    """Resuming into a folder that holds only another sweep would mix two grids in one
+    CSV: a typo in ``--out``, not an extension (which shares runs with the folder)."""
+    if store.rows and not any(key_of(row) in keys for row in store.rows):
+        row = store.rows[0]
+        example = ", ".join(f"{name} {row[name]}" for name in ("map", "robots", "ws", "ap", "seed"))
+        raise CslamError(
+            f"{store.path}: none of its {len(store.rows)} runs is in this sweep "
+            f"(e.g. {example}); --resume finishes or extends the sweep a folder holds: "
+            "give its options again (see experiment.json there), or use another --out"
+        )
 
 
 def _write_meta(path: Path, exp: Experiment) -> None:
