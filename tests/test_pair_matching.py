@@ -51,18 +51,61 @@ def test_runs_identical_when_pairs_switch_between_full_and_incremental_matching(
         assert run_all(threshold, cases) == full
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.integers(2, 4), st.sampled_from([30, 60, 90]))
-def test_random_edits_track_the_reference(seed, ws, ap):
-    """Grow and edit two maps at random; after each edit compare with the plain loops."""
+def test_runs_identical_when_only_the_best_scores_are_kept(monkeypatch):
+    """A tiny ``MAX_KEPT`` raises the per-turn floors at once (what large self-similar
+    maps do at 200,000 pairs): kept lists thin to each turn's best, a turn whose kept
+    best is overwritten is listed afresh, and the guard still sees every pair."""
+    cases = [
+        SimConfig(map=m, robots=r, ap=ap, ws=ws, seed=s, headings=h, merge_guard=g)
+        for m in ("map1", "rooms1")
+        for r, ap, ws in ((3, 80, 5), (5, 40, 3))
+        for h, g in (("north", False), ("random", False), ("north", True))
+        for s in range(2)
+    ]
+    full = run_all(False, cases)
+    for cap in (1, 5, 40):
+        monkeypatch.setattr(pair_matching, "MAX_KEPT", cap)
+        assert run_all(True, cases) == full
+
+
+def test_floors_thin_to_each_turns_best_and_stay_exact():
+    """``_floors`` on a made-up list: a common threshold, never above a turn's top."""
+    rows = [(0, 0, 0, 0, 0, s) for s in (20, 21, 21, 25)] + [(0, 0, 0, 0, 2, s) for s in (20, 22)]
+    above = np.array(rows, np.intp)
+    old = pair_matching.MAX_KEPT
+    pair_matching.MAX_KEPT = 3
+    try:
+        floors = pair_matching._floors(above, None, 5, 20)
+        pair_matching.MAX_KEPT = 1  # turn 0 keeps its 25, turn 2 its 22: two pairs > 1
+        refused = pair_matching._floors(above, None, 5, 20)
+    finally:
+        pair_matching.MAX_KEPT = old
+    # threshold 22: turn 0 keeps 25 (one pair), turn 2 keeps 22 (one): 2 <= 3; 21 would keep 4
+    assert floors.tolist() == [22, 20, 22, 20]
+    assert refused is False
+    assert pair_matching._holds(above, floors, 20)  # turns 1 and 3: no pairs, no floor
+    assert not pair_matching._holds(above[above[:, 5] < 22], floors, 20)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(2, 4),
+    st.sampled_from([30, 60, 90]),
+    st.sampled_from([pair_matching.MAX_KEPT, 1, 3]),
+)
+def test_random_edits_track_the_reference(seed, ws, ap, cap):
+    """Grow and edit two maps at random; after each edit compare with the plain loops.
+    Random edits also lower scores (an overwritten landmark), so with a small ``cap``
+    a turn's kept best can vanish and the list must be made afresh."""
     rng = np.random.default_rng(seed)
     codes = [UNKNOWN, YELLOW, -1, 0, 1, 2]
     maps = [LocalMap(rng.choice(codes, size=(ws + 1, ws + 2)).astype(np.int8), (1, 1))]
     maps.append(LocalMap(maps[0].grid.copy(), (0, 2)))
     need = required_agree(ap, ws)
     matcher = PairMatcher(ws, need)
-    old = pair_matching.INCREMENTAL_MIN
-    pair_matching.INCREMENTAL_MIN = 0
+    old = pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT
+    pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT = 0, cap
     try:
         for _ in range(12):
             for local in maps:
@@ -76,7 +119,7 @@ def test_random_edits_track_the_reference(seed, ws, ap):
             assert (None if got is None else (got.agree, got.a_window, got.b_window)) == expected
             assert got == best_match(a.grid, b.grid, ws, need)
     finally:
-        pair_matching.INCREMENTAL_MIN = old
+        pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT = old
 
 
 def test_ap_0_with_no_agreeing_cell_gives_the_full_matchers_zero_match():

@@ -24,7 +24,8 @@ from .rotation import TurnStack, turn_corners, turn_stack
 
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
 INCREMENTAL_MIN = 2_000
-#: more window pairs above AP than this (low AP on large maps): stop keeping the list
+#: keep at most about this many window pairs: beyond it (low AP, or large self-similar
+#: maps) only each turn's best scores are kept, above a per-turn floor
 MAX_KEPT = 200_000
 #: a first full listing costlier than this many comparisons falls back to the full matcher
 MAX_FULL = 1 << 32
@@ -43,6 +44,9 @@ class _Checked:
     #: (n, 6): A window frame row, col, B window frame row, col (B unturned), turn of B,
     #: agreeing cells
     above: np.ndarray
+    #: None: ``above`` holds every pair reaching AP; else per turn 0-3, every pair of
+    #: that turn scoring at least this (the list grew too long; see ``_floors``)
+    floors: np.ndarray | None
 
 
 class PairMatcher:
@@ -78,15 +82,20 @@ class PairMatcher:
         seen, self._checked = self._checked, None
         if self.need >= 1 and (len(wa.rows) == 0 or len(stack.windows.rows) == 0):
             return {}  # no window can reach AP (AP 0 accepts even these: the full matcher)
-        above = self._update(a, b, wa, stack, seen)
-        if above is None:
+        found = self._update(a, b, wa, stack, seen)
+        if found is None:
             return None
+        above, floors = found
         if self.need < 1 and len(above) == 0:  # AP 0 and no cell agrees anywhere: the best
             return None  # is a pair scoring 0, which only the full matcher lists
-        if self.keeps(wa, stack.windows) and len(above) <= MAX_KEPT:
-            self._checked = _Checked(
-                a.uid, b.uid, len(a.log), len(b.log), a.frame_bounds(), b.frame_bounds(), above
-            )
+        if self.keeps(wa, stack.windows):
+            floors = _floors(above, floors, self.ws, max(self.need, 1))
+            if floors is not False:
+                kept = above if floors is None else above[above[:, 5] >= floors[above[:, 4]]]
+                bounds = a.frame_bounds(), b.frame_bounds()
+                self._checked = _Checked(
+                    a.uid, b.uid, len(a.log), len(b.log), *bounds, kept, floors
+                )
         return _best_per_turn(above, a, b, stack, self.ws)
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
@@ -96,22 +105,35 @@ class PairMatcher:
         """
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
-            if (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log)):
+            current = (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log))
+            if current and seen.floors is None:  # every pair reaching AP
                 return seen.above[:, [0, 1, 2, 3, 5]]
         return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
 
-    def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None) -> np.ndarray | None:
-        """Every window pair reaching AP now, or None when listing them is not worth it."""
+    def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None):
+        """(window pairs, floors): per turn, every pair reaching AP now, or at least all
+        those scoring the turn's floor or more (its best among them); None when listing
+        them is not worth it."""
         wb, ws = stack.windows, self.ws
         pairs = len(wa.rows) * len(wb.rows)
         if not self.keeps(wa, wb):  # small: keep nothing; B unturned: the full matcher is cheaper
             if self.need < 1 or stack.turns == (0,):
                 return None
-            return _listed(_tops(_reaching(wa, None, wb, None, self.need), stack), wa, a, b, stack)
+            tops = _tops(_reaching(wa, None, wb, None, self.need), stack)
+            return _listed(tops, wa, a, b, stack), None
         if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
             if pairs * ws**2 > MAX_FULL:
                 return None
-            return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack)
+            return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack), None
+        above = self._changed(a, b, wa, stack, seen)
+        if seen.floors is not None and not _holds(above, seen.floors, max(self.need, 1)):
+            # a turn's kept best is gone, and its pairs below the floor were not kept
+            return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack), None
+        return above, seen.floors
+
+    def _changed(self, a, b, wa, stack: TurnStack, seen: _Checked) -> np.ndarray:
+        """The kept pairs still unchanged, and every changed pair reaching AP."""
+        wb, ws = stack.windows, self.ws
         ca = changes_since(a, seen.cursor_a, seen.bounds_a, wa, ws)
         cb = changes_since(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
         kept = seen.above
@@ -134,6 +156,37 @@ class PairMatcher:
                 fresh = _columns(flipped[:, 1], jb[flipped[:, 0]], flipped[:, 2])
                 parts.append(_listed(fresh, wa, a, b, stack))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+
+def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
+    """Per-turn floors that keep ``MAX_KEPT`` pairs of ``above`` at most (None: keep
+    all; ``above`` holds pairs scoring ``low`` or more).
+
+    A common threshold rises from the current floors until few enough pairs
+    score it, but a turn's floor never passes its own top score, so every turn
+    keeps its best pairs. False when the top scores alone are too many to keep.
+    """
+    if len(above) <= MAX_KEPT:
+        return floors
+    if floors is None:
+        floors = np.full(4, low)
+    size = ws * ws + 1
+    counts = np.bincount(above[:, 4] * size + above[:, 5], minlength=4 * size).reshape(4, size)
+    at_least = counts[:, ::-1].cumsum(axis=1)[:, ::-1]  # [turn, s]: pairs scoring s or more
+    top = np.where(counts.any(axis=1), size - 1 - np.argmax(counts[:, ::-1] > 0, axis=1), 0)
+    for threshold in range(int(floors.min()), size):
+        raised = np.maximum(floors, np.minimum(threshold, top))
+        if at_least[np.arange(4), raised].sum() <= MAX_KEPT:
+            return raised
+    return False
+
+
+def _holds(above: np.ndarray, floors: np.ndarray, low: int) -> bool:
+    """Does every turn whose floor was raised above ``low`` still have a pair at its
+    floor or above? Only then is that turn's best among ``above``."""
+    top = np.zeros(4, np.intp)
+    np.maximum.at(top, above[:, 4], above[:, 5])
+    return bool(((top >= floors) | (floors <= low)).all())
 
 
 def _listed(pairs: np.ndarray, wa: Windows, a: LocalMap, b: LocalMap, stack: TurnStack):
