@@ -12,8 +12,10 @@ class ConfigError(CslamError):
 
 
 class MapError(CslamError):
-    """A map file is unreadable or invalid. ``str()`` reads ``file:line:col: problem``."""
+    """A map file is unreadable or invalid. ``str()`` reads ``file:line:col: problem``
+    (``file: problem`` when it concerns the whole file)."""
 
     def __init__(self, file: str, line: int, col: int, problem: str):
         self.file, self.line, self.col, self.problem = str(file), line, col, problem
-        super().__init__(f"{self.file}:{line}:{col}: {problem}")
+        where = f"{self.file}:{line}:{col}" if line else self.file  # line 0: the whole file
+        super().__init__(f"{where}: {problem}")

@@ -40,7 +40,7 @@ def test_check_reports_every_bad_file_and_goes_on(files, capsys, tmp_path):
     captured = capsys.readouterr()
     err_lines = captured.err.splitlines()
     assert f"{files['bad']}:4:3: unknown character 'x'" in err_lines[0]
-    assert err_lines[1] == f"{missing}:0:0: no such map file"
+    assert err_lines[1] == f"{missing}: no such map file"
     assert "2 of 3 maps invalid" in captured.err
     assert "good: 4x5" in captured.out  # the good file after them was still checked
 
@@ -168,4 +168,4 @@ def test_module_entry_point_gives_no_traceback(tmp_path):
     run = subprocess.run(command, capture_output=True, text=True, cwd=REPO)
     assert run.returncode == 2
     assert "Traceback" not in run.stderr
-    assert f"{bad}:4:3:" in run.stderr and "nosuchmap:0:0: no such map; known maps:" in run.stderr
+    assert f"{bad}:4:3:" in run.stderr and "nosuchmap: no such map; known maps:" in run.stderr

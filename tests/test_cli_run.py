@@ -1,6 +1,7 @@
 """``cslam run``: output and every bad input (exit 2, one clear line, no traceback)."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -60,6 +61,9 @@ def test_starts_option(capsys):
         (["--landmarks", "magic"], "invalid choice"),
         (["--max-steps", "-3"], "max_steps must be at least 0"),
         (["--merge-guard", "--guard-overlap", "-1"], "guard_overlap must be a number >= 0"),
+        (["--guard-overlap", "2"], "--guard-overlap works with --merge-guard only"),
+        (["--map", ""], "--map: empty map name"),
+        (["--map", "/nonexistent/dir/m.txt"], "/nonexistent/dir/m.txt: no such map file"),
     ],
 )
 def test_bad_input_exits_2_with_clear_message(capsys, args, needle):
@@ -81,3 +85,10 @@ def test_console_script_runs():
         capture_output=True, text=True, check=True,
     )  # fmt: skip
     assert json.loads(out.stdout)["robots"] == 1
+
+
+def test_a_fifo_is_refused_not_read_forever(capsys, tmp_path):
+    fifo = tmp_path / "pipe.txt"
+    os.mkfifo(fifo)
+    code, _, err = run_cli(capsys, "run", "--map", str(fifo))
+    assert code == 2 and f"{fifo}: not a regular file" in err

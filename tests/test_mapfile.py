@@ -195,7 +195,7 @@ def test_missing_file_and_directory(tmp_path):
     with pytest.raises(MapError) as info:
         load_map(tmp_path / "nope.txt")
     assert where(info.value) == (0, 0) and info.value.problem == "no such map file"
-    assert str(info.value) == f"{tmp_path / 'nope.txt'}:0:0: no such map file"
+    assert str(info.value) == f"{tmp_path / 'nope.txt'}: no such map file"
     with pytest.raises(MapError, match="is a directory"):
         load_map(tmp_path)
 
@@ -319,10 +319,10 @@ def test_list_and_resolve_maps(monkeypatch, tmp_path):
     assert open_map("a").name == "a"
     with pytest.raises(MapError) as info:
         resolve_map("zzz")
-    assert str(info.value) == "zzz:0:0: no such map; known maps: a, b, maze61, maze121"
+    assert str(info.value) == "zzz: no such map; known maps: a, b, maze61, maze121"
     with pytest.raises(MapError) as info:
         resolve_map(tmp_path / "zzz.txt")
-    assert str(info.value) == f"{tmp_path / 'zzz.txt'}:0:0: no such map file"
+    assert str(info.value) == f"{tmp_path / 'zzz.txt'}: no such map file"
 
 
 def test_list_maps_missing_folder(monkeypatch, tmp_path):

@@ -7,6 +7,7 @@ from dataclasses import fields
 
 from ..config import HEADINGS, SimConfig, parse_starts
 from ..core import landmarks, planning
+from ..errors import ConfigError
 
 DEFAULTS = SimConfig()
 
@@ -129,7 +130,7 @@ def add_guard_option(g) -> None:
     g.add_argument(
         "--guard-overlap",
         type=float,
-        default=SimConfig.guard_overlap,
+        default=None,
         metavar="X",
         help="with --merge-guard: agreeing cells the whole overlap must hold, in multiples "
         f"of WS² (default {SimConfig.guard_overlap:g})",
@@ -143,4 +144,8 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
     """
     values = {f.name: getattr(args, f.name) for f in fields(SimConfig) if hasattr(args, f.name)}
     values["starts"] = parse_starts(args.starts) if args.starts else None
+    if values.get("guard_overlap", 0) is None:
+        del values["guard_overlap"]  # not given: SimConfig's default
+    elif "guard_overlap" in values and not values.get("merge_guard"):
+        raise ConfigError("--guard-overlap works with --merge-guard only")
     return SimConfig(**values)

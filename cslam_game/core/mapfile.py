@@ -64,6 +64,8 @@ def parse_map(text: str, source: str = "<string>", *, name: str | None = None) -
 
 
 def _read_bytes(path: Path, source: str) -> bytes:
+    if path.exists() and not path.is_file() and not path.is_dir():  # a FIFO would hang
+        raise MapError(source, 0, 0, "not a regular file, not a map file")
     try:
         return path.read_bytes()
     except FileNotFoundError:
@@ -261,6 +263,8 @@ def resolve_map(name_or_path: str | os.PathLike[str]) -> Path:
     A missing path with a folder part is "no such map file"; a missing bare
     name lists the known names.
     """
+    if not str(name_or_path).strip():
+        raise MapError("--map", 0, 0, "empty map name; see 'cslam maps list'")
     path = Path(name_or_path)
     if path.exists():
         return path
