@@ -199,6 +199,8 @@ def test_kind_defaults():
         (("sweep", "--set", "nosuch=1"), "--set nosuch"),
         (("sweep", "--set", "seed=1"), "--set seed"),
         (("sweep", "--set", "ws"), "expected FIELD=V1,V2"),
+        (("sweep", "--robots", 2, "--set", "robots=3"), "robots is already given by --robots"),
+        (("sweep", "--set", "ws=3", "--set", "ws=4"), "ws is already given by --set ws"),
         (("sweep", "--scheduler", "tcp://x:1"), "--scheduler needs --executor dask"),
         (("sweep", "--resume", "--overwrite"), "exclude each other"),
     ],

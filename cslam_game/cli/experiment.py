@@ -143,6 +143,7 @@ def _values(args: argparse.Namespace) -> dict[str, list]:
         given = getattr(args, name, None) if name in OPTION else None
         if given:
             values[name] = list(given)
+    from_set: set[str] = set()
     for item in args.set:
         field, sep, text = item.partition("=")
         field = field.strip()
@@ -153,6 +154,10 @@ def _values(args: argparse.Namespace) -> dict[str, list]:
                 f"--set {field}: not a parameter that can be swept; choose from "
                 f"{', '.join(p for p in CELL_PARAMS)}"
             )
+        if field in values:
+            option = f"--set {field}" if field in from_set else f"--{field.replace('_', '-')}"
+            raise CslamError(f"--set {field}: {field} is already given by {option}; give it once")
+        from_set.add(field)
         values[field] = [parse_value(field, v) for v in text.split(",")]
     return values
 
@@ -218,7 +223,7 @@ def main(args: argparse.Namespace) -> int:
             "run the same command with --resume to finish",
             file=sys.stderr,
         )
-        raise
+        return 130
     finally:
         progress.stop()
     for note in outcome.notes:  # repairs of results.csv: said even with --quiet
