@@ -169,3 +169,20 @@ def test_module_entry_point_gives_no_traceback(tmp_path):
     assert run.returncode == 2
     assert "Traceback" not in run.stderr
     assert f"{bad}:4:3:" in run.stderr and "nosuchmap: no such map; known maps:" in run.stderr
+
+
+def test_generate_into_a_folder_is_refused_even_forced(tmp_path, capsys):
+    code = main(
+        ["maps", "generate", "--size", "9", "--free", "20", "--out", str(tmp_path), "--force"]
+    )
+    err = capsys.readouterr().err
+    assert code == 2 and f"{tmp_path}: is a directory; give a file name" in err
+
+
+def test_counts_of_one_are_singular(tmp_path, capsys):
+    one = tmp_path / "one.txt"
+    one.write_text("###\n#.#\n###\n")
+    assert main(["maps", "check", str(one)]) == 0
+    assert "1 free cell," in capsys.readouterr().out
+    assert main(["run", "--map", str(one), "--robots", "1"]) == 0
+    assert "1 free cell, 1 robot, WS 5" in capsys.readouterr().out

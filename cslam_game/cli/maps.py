@@ -17,6 +17,7 @@ from ..core.mapfile import (
 )
 from ..core.world import WorldMap
 from ..errors import CslamError, MapError
+from ..wording import counted
 
 
 def add_parser(subparsers) -> None:
@@ -108,7 +109,7 @@ def describe(world: WorldMap) -> str:
     alleys = "yes" if world.alleys_only() else "no"
     marks = ", ".join(f"{k} at {v}" for k, v in sorted(world.markers.items())) or "none"
     return (
-        f"{world.name}: {h}x{w}, {world.free_cells} free cells, alleys only: {alleys}, "
+        f"{world.name}: {h}x{w}, {counted(world.free_cells, 'free cell')}, alleys only: {alleys}, "
         f"markers (row, col from 0): {marks}"
     )
 
@@ -151,6 +152,8 @@ def run_list(args: argparse.Namespace) -> int:
 
 def run_generate(args: argparse.Namespace) -> int:
     """Generate, then write to --out (never over a file without --force) or stdout."""
+    if args.out is not None and args.out.is_dir():
+        raise CslamError(f"{args.out}: is a directory; give a file name for the map")
     if args.out is not None and args.out.exists() and not args.force:
         raise CslamError(f"{args.out} exists; use --force to overwrite it")
     world = generate_map(args.size, args.free, args.seed, rooms=args.rooms)

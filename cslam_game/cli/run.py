@@ -7,6 +7,7 @@ import json
 
 from ..core.result import RunResult
 from ..core.simulation import simulate
+from ..wording import counted
 from .options import add_sim_options, config_from_args
 
 
@@ -37,7 +38,7 @@ def summary(r: RunResult) -> str:
     )
     merged = "yes" if r.all_merged else "no"
     lines = [
-        f"{r.map}: {r.free_cells} free cells, {r.robots} robots, "
+        f"{r.map}: {counted(r.free_cells, 'free cell')}, {counted(r.robots, 'robot')}, "
         f"WS {r.ws}, AP {r.ap:g}, seed {r.seed}",
         f"{ended} (lower bound {r.lower_bound}); all robots merged: {merged}",
         f"merges: {len(r.merges)}, wrong: {r.wrong_merges}; map accuracy {r.map_accuracy:.3f}; "

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CslamError, MapError
+from ..wording import counted
 from .world import WorldMap
 
 WALL, FREE = "#", "."
@@ -229,6 +230,8 @@ def write_map(world: WorldMap, path: str | os.PathLike[str], comment: str | None
     header = (
         "" if comment is None else "".join(f"; {ln}".rstrip() + "\n" for ln in comment.split("\n"))
     )
+    if Path(path).is_dir():
+        raise MapError(str(path), 0, 0, "is a directory; give a file name for the map")
     try:
         Path(path).write_text(header + format_map(world), encoding="utf-8", newline="\n")
     except OSError as err:
@@ -301,8 +304,8 @@ def generate_map(size: int | tuple[int, int], free: int, seed: int, rooms: int =
     grid = _best_attempt(h, w, free, rooms, np.random.default_rng(seed))
     if grid is None:
         raise CslamError(
-            f"could not fit {free} free cells with {rooms} rooms into {h}x{w}; "
-            "try fewer rooms, more free cells or a bigger map"
+            f"could not fit {counted(free, 'free cell')} with {counted(rooms, 'room')} into "
+            f"{h}x{w}; try another --rooms, other --free or a bigger --size"
         )
     suffix = f"-rooms{rooms}" if rooms else ""
     world = WorldMap(free=grid, name=f"gen{h}x{w}-free{free}-seed{seed}{suffix}")
