@@ -171,10 +171,10 @@ def test_module_entry_point_gives_no_traceback(tmp_path):
     assert f"{bad}:4:3:" in run.stderr and "nosuchmap: no such map; known maps:" in run.stderr
 
 
-def test_generate_into_a_folder_is_refused_even_forced(tmp_path, capsys):
-    code = main(
-        ["maps", "generate", "--size", "9", "--free", "20", "--out", str(tmp_path), "--force"]
-    )
+@pytest.mark.parametrize("force", [[], ["--force"]])
+def test_generate_into_a_folder_is_refused(tmp_path, capsys, force):
+    argv = ["maps", "generate", "--size", "9", "--free", "20", "--out", str(tmp_path), *force]
+    code = main(argv)
     err = capsys.readouterr().err
     assert code == 2 and f"{tmp_path}: is a directory; give a file name" in err
 
