@@ -257,3 +257,17 @@ def test_set_sweeps_any_field_like_its_own_option(tmp_path, tiny, capsys):
     assert without_timing(a) == without_timing(b) and {r["ws"] for r in a} == {"3", "4"}
     code, _, err = run_cli(capsys, *common, "--out", tmp_path / "c", "--set", "ws=x")
     assert code == 2 and "--set ws=x" in err
+
+
+def test_error_bars_stop_at_zero():
+    """A 95 % t interval of three runs can reach below 0; steps and times cannot."""
+    from matplotlib.figure import Figure
+
+    from cslam_game.experiments import plots
+
+    ax = Figure().add_subplot()
+    items = [{"ap": 40, "m_mean": 2.0, "m_ci_low": -3.0, "m_ci_high": 7.0},
+             {"ap": 80, "m_mean": 9.0, "m_ci_low": 8.0, "m_ci_high": 10.0}]  # fmt: skip
+    plots._plot_mean(ax, items, "ap", "m")
+    segments = ax.containers[0].lines[2][0].get_segments()
+    assert [(s[0][1], s[1][1]) for s in segments] == [(0.0, 7.0), (8.0, 10.0)]

@@ -99,8 +99,10 @@ def box_plots(out: Path, summary, rows, swept) -> list[Path]:
             ax.legend()
         ax.set_xlabel("number of robots")
         ax.set_ylabel("steps to explore")
-        ws, ap = items[0]["ws"], items[0]["ap"]
-        title = f"{map_}: steps vs robots (WS {ws}, AP {fmt_value(ap)}, {items[0]['runs']} runs)"
+        # WS and AP in the title unless swept (then they are in ``extra``)
+        fixed = [f"{p.upper()} {fmt_value(items[0][p])}" for p in ("ws", "ap") if p not in others]
+        fixed.append(f"{items[0]['runs']} runs")
+        title = f"{map_}: steps vs robots ({', '.join(fixed)})"
         ax.set_title(title + (f"\n{extra}" if extra else ""), fontsize=10)
         ax.grid(axis="y", alpha=0.3)
         fig.tight_layout()
@@ -132,7 +134,8 @@ def _plot_mean(ax, items, x, prefix, scale=1.0, label=None, color=None):
     mean = [item[f"{prefix}_mean"] * scale for item in items]
     low = [(item[f"{prefix}_mean"] - item[f"{prefix}_ci_low"]) * scale for item in items]
     high = [(item[f"{prefix}_ci_high"] - item[f"{prefix}_mean"]) * scale for item in items]
-    low = [0.0 if math.isnan(v) else v for v in low]
+    # every plotted quantity is >= 0: a t interval of a few runs may reach below, not the data
+    low = [0.0 if math.isnan(v) else min(v, m) for v, m in zip(low, mean)]
     high = [0.0 if math.isnan(v) else v for v in high]
     line = ax.errorbar(xs, mean, yerr=[low, high], marker="o", capsize=3, label=label, color=color)
     ax.set_xticks(sorted(set(xs)), [fmt_value(v) for v in sorted(set(xs))])
