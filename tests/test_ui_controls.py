@@ -33,6 +33,23 @@ def test_starts_paused_on_step_zero_with_the_hint(app):
     assert any("H: help" in line for line in app.hint_lines())
 
 
+def test_the_hint_covers_no_robot_while_a_place_is_free(app):
+    from cslam_game.ui import hud
+
+    rect, surface = app.layout.true_map, app.draw()
+    assert app.robot_rects() and all(rect.contains(r) for r in app.robot_rects())
+    lines = app.hint_lines()
+    first = hud.draw_hint(surface, rect, app.text, lines, ())
+    assert first.midbottom == rect.midbottom  # nothing to avoid: at the map's foot
+    below = [pygame.Rect(first.centerx, first.bottom - 5, 4, 4)]  # a robot there
+    moved = hud.draw_hint(surface, rect, app.text, lines, below)
+    assert moved.midtop == rect.midtop and moved.collidelist(below) < 0
+    everywhere = [first, moved, pygame.Rect(rect.centerx, rect.centery, 2, 2)]
+    assert hud.draw_hint(surface, rect, app.text, lines, everywhere).center == rect.center
+    shown = hud.draw_hint(surface, rect, app.text, lines, app.robot_rects())
+    assert shown.collidelist(app.robot_rects()) < 0 or shown.center == rect.center
+
+
 def test_space_runs_at_the_chosen_speed_and_pauses(app):
     assert SPEEDS[START_SPEED] == 10
     app.handle_event(key(pygame.K_SPACE))

@@ -178,7 +178,7 @@ class App:
                 self.banner.error,
             )
         if self.show_hint and not self.help:
-            hud.draw_hint(target, lay.true_map, self.text, self.hint_lines())
+            hud.draw_hint(target, lay.true_map, self.text, self.hint_lines(), self.robot_rects())
         if self.help:
             hud.draw_help(target, self.text, controls.help_rows())
         return target
@@ -231,6 +231,14 @@ class App:
         )
 
     # -- true map -------------------------------------------------------------------
+
+    def robot_rects(self) -> list[pygame.Rect]:
+        """The true map's tiles under the robots, on the screen."""
+        rect, tile = self.true_map_geometry()
+        return [
+            pygame.Rect(rect.x + col * tile, rect.y + row * tile, tile, tile)
+            for row, col in (r.pos for r in self.snapshot.robots)
+        ]
 
     def true_map_geometry(self, area: pygame.Rect | None = None) -> tuple[pygame.Rect, int]:
         """Where the true map's picture sits and its tile size."""

@@ -216,11 +216,17 @@ def draw_banner(
     text.draw(target, line, (bar.x + 10, bar.y + 6), NORMAL)
 
 
-def draw_hint(target: pygame.Surface, rect: pygame.Rect, text: Text, lines: list[str]) -> None:
-    """A centred note over the true map (the start hint)."""
+def draw_hint(
+    target: pygame.Surface, rect: pygame.Rect, text: Text, lines: list[str], keep_clear=()
+) -> pygame.Rect:
+    """A note over the true map (the start hint): at its foot, else its head, else its
+    centre, the first place that covers none of the ``keep_clear`` rects (the robots)."""
     surfaces = [text.render(line, NORMAL) for line in lines]
     box = pygame.Rect(0, 0, max(s.get_width() for s in surfaces) + 30, 22 * len(lines) + 20)
-    box.center = rect.center
+    for place in ("midbottom", "midtop", "center"):
+        setattr(box, place, getattr(rect, place))
+        if box.collidelist(list(keep_clear)) < 0:
+            break
     shade = pygame.Surface(box.size, pygame.SRCALPHA)
     shade.fill((10, 12, 16, 215))
     target.blit(shade, box)
@@ -228,3 +234,4 @@ def draw_hint(target: pygame.Surface, rect: pygame.Rect, text: Text, lines: list
     for s in surfaces:
         target.blit(s, (box.centerx - s.get_width() // 2, y))
         y += 22
+    return box
