@@ -24,9 +24,10 @@ from .rotation import TurnStack, turn_corners, turn_stack
 
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
 INCREMENTAL_MIN = 2_000
-#: keep at most about this many window pairs: beyond it (low AP, or large self-similar
-#: maps) only each turn's best scores are kept, above a per-turn floor
-MAX_KEPT = 200_000
+#: keep at most this many window pairs: beyond it (low AP, or large self-similar maps)
+#: only each turn's best scores are kept, above a per-turn floor (every step's work is
+#: proportional to the list)
+MAX_KEPT = 20_000
 #: a first full listing costlier than this many comparisons falls back to the full matcher
 MAX_FULL = 1 << 32
 

@@ -235,6 +235,16 @@ class Simulation:
                 if match is not None and self._try_merge(ga, gb, match):
                     merged = True
                     break
+        self._forget_old_pairs()
+
+    def _forget_old_pairs(self) -> None:
+        """Drop the matchers and cached matches of groups that merged or split away (a
+        matcher may hold a long list of window pairs)."""
+        live = {g.key for g in self.groups}
+        if len(self._pair_matchers) > len(live) * (len(live) - 1) // 2:
+            for cache in (self._pair_matchers, self._match_cache):
+                for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
+                    del cache[key]
 
     def _proposal(self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None):
         """(frame offset, agreeing cells, window A, window B) to merge at, or None.
