@@ -169,6 +169,8 @@ def test_clicks_place_robots_in_turn_before_the_first_step(app):
     assert starts[:2] == [free[0], free[1]]
     assert app.config.starts is not None and app.snapshot.step == 0
     assert "robot 2" in app.banner.message
+    starts_logged = [line for line, _ in app.log if line.startswith("start:")]
+    assert len(starts_logged) == 1  # placing robots restarts the run, but it is one start
 
 
 def test_click_on_a_wall_is_refused(app):

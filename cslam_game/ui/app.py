@@ -20,6 +20,7 @@ from ..config import SimConfig
 from ..core.result import MergeRecord
 from ..core.simulation import Simulation
 from ..errors import CslamError
+from ..wording import counted
 from . import controls, hud, layout, palette, render
 from .hud import Status, Text
 from .runner import UNLIMITED, SyncRunner, ThreadRunner
@@ -427,8 +428,11 @@ class App:
         del self.log[:-LOG_LINES]
 
     def _log_start(self) -> None:
+        """Log the run's settings, once for a series of restarts at step 0 (placing robots)."""
         c = self.config
-        line = f"start: {c.robots} robots, WS {c.ws}, AP {c.ap:g}, seed {c.seed}"
+        line = f"start: {counted(c.robots, 'robot')}, WS {c.ws}, AP {c.ap:g}, seed {c.seed}"
+        if self.log and self.log[-1][0] == line:
+            return
         self.add_log(line, palette.TEXT_DIM)
 
     def show_banner(self, message: str, error: bool = True) -> None:
