@@ -170,3 +170,26 @@ def test_big_map_with_16_robots_draws_and_marks_every_robot():
         assert len(app.entries(app.snapshot)) == len(app.snapshot.groups)
     finally:
         app.close()
+
+
+def test_robots_sharing_a_cell_show_how_many_they_are():
+    """Robots 1 and 2 start on one cell: a badge "2" at its top-right corner; robot 3's
+    cell, alone, has none."""
+    world = scenes.world()
+    free = world.free_list()
+    config = SimConfig(map=world, robots=3, starts=(free[0], free[0], free[-1]))
+    app = App(config, (900, 600), resizable=False)
+    try:
+        surface = app.draw()
+        rect, tile = app.true_map_geometry()
+        image = pixels(surface)
+
+        def badge_pixels(cell):
+            x, y = rect.x + (cell[1] + 1) * tile, rect.y + cell[0] * tile
+            area = image[max(y - 14, 0) : y + 2, x : x + 10].reshape(-1, 3)
+            return (area == palette.OUTLINE[:3]).all(axis=1).sum()
+
+        assert badge_pixels(free[0]) > 20
+        assert badge_pixels(free[-1]) < badge_pixels(free[0]) / 2
+    finally:
+        app.close()

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -275,7 +276,18 @@ class App:
         for robot in shot.robots:
             colour = palette.robot_colour(robot.index)
             render.draw_robot(target, robot.pos, tile, colour, robot.true_heading, at)
+        self._draw_shared_cells(target, shot, tile, at)
         target.set_clip(clip)
+
+    def _draw_shared_cells(self, target: pygame.Surface, shot: Snapshot, tile: int, at) -> None:
+        """How many robots stand on a cell they share (only the last one drawn shows)."""
+        count = Counter(robot.pos for robot in shot.robots)
+        for (row, col), k in count.items():
+            if k > 1:
+                label = self.text.render(str(k), hud.SMALL)
+                box = label.get_rect(bottomleft=(at[0] + (col + 1) * tile, at[1] + row * tile + 2))
+                target.fill(palette.OUTLINE, box.inflate(4, 0))
+                target.blit(label, box)
 
     # -- panels ---------------------------------------------------------------------
 
