@@ -63,8 +63,9 @@ def test_runs_identical_when_only_the_best_scores_are_kept(monkeypatch):
         for s in range(2)
     ]
     full = run_all(False, cases)
-    for cap in (1, 5, 40):
+    for cap, ties in ((1, 1), (1, 10**6), (5, 10**6), (40, 10**6)):
         monkeypatch.setattr(pair_matching, "MAX_KEPT", cap)
+        monkeypatch.setattr(pair_matching, "MAX_TIES", ties)
         assert run_all(True, cases) == full
 
 
@@ -72,16 +73,19 @@ def test_floors_thin_to_each_turns_best_and_stay_exact():
     """``_floors`` on a made-up list: a common threshold, never above a turn's top."""
     rows = [(0, 0, 0, 0, 0, s) for s in (20, 21, 21, 25)] + [(0, 0, 0, 0, 2, s) for s in (20, 22)]
     above = np.array(rows, np.intp)
-    old = pair_matching.MAX_KEPT
-    pair_matching.MAX_KEPT = 3
+    old = pair_matching.MAX_KEPT, pair_matching.MAX_TIES
+    pair_matching.MAX_KEPT, pair_matching.MAX_TIES = 3, 30
     try:
         floors = pair_matching._floors(above, None, 5, 20)
         pair_matching.MAX_KEPT = 1  # turn 0 keeps its 25, turn 2 its 22: two pairs > 1
+        tops = pair_matching._floors(above, None, 5, 20)
+        pair_matching.MAX_TIES = 1  # ... and even the two tops are too many
         refused = pair_matching._floors(above, None, 5, 20)
     finally:
-        pair_matching.MAX_KEPT = old
+        pair_matching.MAX_KEPT, pair_matching.MAX_TIES = old
     # threshold 22: turn 0 keeps 25 (one pair), turn 2 keeps 22 (one): 2 <= 3; 21 would keep 4
     assert floors.tolist() == [22, 20, 22, 20]
+    assert tops.tolist() == [25, 20, 22, 20]
     assert refused is False
     assert pair_matching._holds(above, floors, 20)  # turns 1 and 3: no pairs, no floor
     assert not pair_matching._holds(above[above[:, 5] < 22], floors, 20)

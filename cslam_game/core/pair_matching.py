@@ -28,6 +28,9 @@ INCREMENTAL_MIN = 2_000
 #: only each turn's best scores are kept, above a per-turn floor (every step's work is
 #: proportional to the list)
 MAX_KEPT = 20_000
+#: ... but each turn's top score alone, up to this many pairs: listing them afresh every
+#: step would cost far more
+MAX_TIES = 10 * MAX_KEPT
 #: a first full listing costlier than this many comparisons falls back to the full matcher
 MAX_FULL = 1 << 32
 
@@ -165,7 +168,8 @@ def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
 
     A common threshold rises from the current floors until few enough pairs
     score it, but a turn's floor never passes its own top score, so every turn
-    keeps its best pairs. False when the top scores alone are too many to keep.
+    keeps its best pairs; if even the top scores alone pass ``MAX_KEPT``, those
+    (up to ``MAX_TIES``; else False: keep nothing).
     """
     if len(above) <= MAX_KEPT:
         return floors
@@ -177,9 +181,10 @@ def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
     top = np.where(counts.any(axis=1), size - 1 - np.argmax(counts[:, ::-1] > 0, axis=1), 0)
     for threshold in range(int(floors.min()), size):
         raised = np.maximum(floors, np.minimum(threshold, top))
-        if at_least[np.arange(4), raised].sum() <= MAX_KEPT:
+        kept = at_least[np.arange(4), raised].sum()
+        if kept <= MAX_KEPT:
             return raised
-    return False
+    return raised if kept <= MAX_TIES else False  # the tops alone: keep them if we can
 
 
 def _holds(above: np.ndarray, floors: np.ndarray, low: int) -> bool:
