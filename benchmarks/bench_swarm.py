@@ -1,7 +1,10 @@
 """Swarm benchmark (issue 6): 100 robots on maze121 run to the end; target <= 20 s.
 
-    python benchmarks/bench_swarm.py [--robots 100] [--map maze121] [--seed 0]
+    python benchmarks/bench_swarm.py [--robots 100] [--map maze121] [--seed 0] [--ws 5]
                                      [--headings north|random] [--comm-range N] [--repeat 1]
+
+Fewer robots on a large map are the harder case for matching (maps grow large
+before they merge): ``--robots 16`` is the game's large-map example.
 
 Prints steps, merges (wrong), wall time, the share spent in matching and a
 verdict against the target; asserts nothing (machines are shared and noisy: the
@@ -30,6 +33,7 @@ def main() -> int:
     p.add_argument("--robots", type=int, default=100)
     p.add_argument("--map", default="maze121")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--ws", type=int, default=5)
     p.add_argument("--headings", default="north", choices=("north", "random"))
     p.add_argument("--comm-range", type=comm_range, default=None)
     p.add_argument("--repeat", type=int, default=1)
@@ -38,11 +42,13 @@ def main() -> int:
         map=args.map,
         robots=args.robots,
         seed=args.seed,
+        ws=args.ws,
         headings=args.headings,
         comm_range=args.comm_range,
     )
     print(
-        f"{args.robots} robots on {args.map}, seed {args.seed}, headings {args.headings}, "
+        f"{args.robots} robots on {args.map}, WS {args.ws}, seed {args.seed}, "
+        f"headings {args.headings}, "
         f"comm range {args.comm_range}"
     )
     best = None
