@@ -415,10 +415,9 @@ class Study(Simulation):
         return moves
 
 
-def one(job):
-    variant, world, strategy, robots, seed = job
-    Study.variant = variant
-    config = SimConfig(
+def study_config(world, strategy: str, robots: int, seed: int) -> SimConfig:
+    """The studies' setting: WS 5, AP 80, the guard with ``coordinated``."""
+    return SimConfig(
         map=world,
         robots=robots,
         ws=5,
@@ -427,7 +426,12 @@ def one(job):
         merge_guard=strategy == "coordinated",
         seed=seed,
     )
-    result = Study(config).run()
+
+
+def one(job):
+    variant, world, strategy, robots, seed = job
+    Study.variant = variant
+    result = Study(study_config(world, strategy, robots, seed)).run()
     return result.steps, result.explored and result.map_accuracy == 1.0
 
 

@@ -317,16 +317,7 @@ def one(job):
     variant, world, strategy, robots, seed = job
     params = dict(VARIANTS[variant])
     cls = type("V", (params.pop("base", Seek),), params)
-    config = SimConfig(
-        map=world,
-        robots=robots,
-        ws=5,
-        ap=80,
-        strategy=strategy,
-        merge_guard=strategy == "coordinated",
-        seed=seed,
-    )
-    sim = cls(config)
+    sim = cls(planner_study.study_config(world, strategy, robots, seed))
     result = sim.run()
     first = result.merges[0].step if result.merges else result.steps
     last = sim.first_all if sim.first_all is not None else result.steps
