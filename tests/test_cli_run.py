@@ -92,3 +92,13 @@ def test_a_fifo_is_refused_not_read_forever(capsys, tmp_path):
     os.mkfifo(fifo)
     code, _, err = run_cli(capsys, "run", "--map", str(fifo))
     assert code == 2 and f"{fifo}: not a regular file" in err
+
+
+def test_a_window_larger_than_the_map_is_noted(capsys, tmp_path):
+    thin = tmp_path / "thin.txt"
+    thin.write_text("#########\n#.......#\n#########\n")
+    code, out, err = run_cli(capsys, "run", "--map", str(thin), "--robots", "2", "--ws", "4")
+    assert code == 0 and "merges: 0" in out
+    assert "note: WS 4 is larger than the 3x9 map" in err
+    code, _, err = run_cli(capsys, "run", "--map", str(thin), "--robots", "2", "--ws", "3")
+    assert code == 0 and err == ""

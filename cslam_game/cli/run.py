@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from ..core.result import RunResult
 from ..core.simulation import simulate
@@ -24,7 +25,16 @@ def add_parser(sub) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    result = simulate(config_from_args(args))
+    config = config_from_args(args)
+    world = config.load_world()
+    if config.robots > 1 and min(world.shape) < config.ws:  # legal, but surprising
+        h, w = world.shape
+        print(
+            f"cslam run: note: WS {config.ws} is larger than the {h}x{w} map: no window fits, "
+            "so the robots can never merge",
+            file=sys.stderr,
+        )
+    result = simulate(config)
     print(json.dumps(result.to_dict()) if args.json else summary(result))
     return 0
 
