@@ -52,9 +52,9 @@ ROBOTS: tuple[Colour, ...] = (
     (220, 190, 255),  # 11 lavender
     (128, 0, 0),  # 12 maroon
     (170, 255, 195),  # 13 mint
-    (0, 0, 117),  # 14 navy
+    (255, 216, 177),  # 14 apricot (navy was too near blue and the comm-range line)
     (128, 128, 0),  # 15 olive
-    (255, 255, 255),  # 16 white
+    (150, 150, 150),  # 16 grey (white read as a correct merge's frame)
 )
 
 
