@@ -193,3 +193,34 @@ def test_robots_sharing_a_cell_show_how_many_they_are():
         assert badge_pixels(free[-1]) < badge_pixels(free[0]) / 2
     finally:
         app.close()
+
+
+def test_a_window_off_the_true_map_is_not_drawn_in_the_margin():
+    """A wrong merge can place its window off the true map: it is cut at the map's edge."""
+    from types import SimpleNamespace
+
+    from cslam_game.ui.app import Flash
+
+    app = App(scenes.window_config(), (900, 600), resizable=False)
+    try:
+        area = app.layout.true_map
+        rect, tile = app.true_map_geometry()
+
+        def true_map(flashes) -> np.ndarray:
+            app.flashes = flashes
+            surface = pygame.Surface(app.screen.get_size())
+            app._draw_true_map(surface, area, app.snapshot)
+            return pixels(surface)
+
+        wrong = SimpleNamespace(
+            record=SimpleNamespace(correct=False), true_windows=lambda ws: [(-3, 0)]
+        )
+        clean, drawn = true_map([]), true_map([Flash(wrong, app.now + 10)])
+        # the window spans rows -3 .. ws - 4: above the map, then its first rows
+        margin = (slice(rect.y - 2 * tile, rect.y), slice(rect.x, rect.x + 3 * tile))
+        inside = (slice(rect.y, rect.y + tile), slice(rect.x, rect.x + 3 * tile))
+        assert rect.y - 2 * tile >= area.y  # there is a margin above the map
+        assert np.array_equal(drawn[margin], clean[margin])  # nothing over the margin
+        assert not np.array_equal(drawn[inside], clean[inside])  # the window's corner shows
+    finally:
+        app.close()

@@ -254,21 +254,23 @@ class App:
     def _draw_true_map(self, target: pygame.Surface, area: pygame.Rect, shot: Snapshot) -> None:
         """Trails, starts, links, matched windows, targets, then robots on top of all.
 
-        Marks are clipped to the map's area: a mark of a wrong map may fall off the map.
+        Matched windows are clipped to the map's picture (a wrong merge's window may lie
+        off the true map); the rest to the map's area (a disc may be wider than its tile).
         """
         rect, tile = self.true_map_geometry(area)
         picture = self.true_painter.paint(shot.world, shot.robots, tile, shot.generation)
         target.blit(picture, rect)
         at, clip = rect.topleft, target.get_clip()
+        target.set_clip(rect.clip(clip))
+        for flash in self.flashes:
+            colour = palette.MATCH_OK if flash.event.record.correct else palette.MATCH_WRONG
+            for top_left in flash.event.true_windows(shot.ws):
+                render.draw_window(target, top_left, shot.ws, tile, colour, at)
         target.set_clip(area.clip(clip))
         for robot in shot.robots:
             render.draw_start(target, robot.start, tile, palette.robot_colour(robot.index), at)
         for i, j in shot.links:
             render.draw_link(target, shot.robots[i].pos, shot.robots[j].pos, tile, at)
-        for flash in self.flashes:
-            colour = palette.MATCH_OK if flash.event.record.correct else palette.MATCH_WRONG
-            for top_left in flash.event.true_windows(shot.ws):
-                render.draw_window(target, top_left, shot.ws, tile, colour, at)
         for robot in shot.robots:
             cell = robot.true_target()
             if cell is not None and _inside(cell, shot.world.shape):
