@@ -270,7 +270,9 @@ class Truth(Seek):
             merged = False
             for ga, gb in self.unmerged_pairs():
                 agree, closable = true_window_scores(self, ga, gb)
-                at_step = self.truth_at is not None and self.step_count >= self.truth_at
+                # ">": the round after T, as when the study was measured (the counter then
+                # moved on after matching)
+                at_step = self.truth_at is not None and self.step_count > self.truth_at
                 if self.truth_slack is None:
                     ready = at_step
                 elif self.truth_slack < 0:

@@ -125,15 +125,14 @@ class PairMatcher:
                 return None
             tops = _tops(_reaching(wa, None, wb, None, self.need), stack)
             return _listed(tops, wa, a, b, stack), None
-        if seen is None or seen.uid_a != a.uid or seen.uid_b != b.uid:
-            if pairs * ws**2 > MAX_FULL:
-                return None
-            return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack), None
-        above = self._changed(a, b, wa, stack, seen)
-        if seen.floors is not None and not _holds(above, seen.floors, max(self.need, 1)):
-            # a turn's kept best is gone, and its pairs below the floor were not kept
-            return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack), None
-        return above, seen.floors
+        if seen is not None and seen.uid_a == a.uid and seen.uid_b == b.uid:
+            above = self._changed(a, b, wa, stack, seen)
+            if seen.floors is None or _holds(above, seen.floors, max(self.need, 1)):
+                return above, seen.floors
+            # else a turn's kept best is gone, and its pairs below the floor were not kept
+        if pairs * ws**2 > MAX_FULL:
+            return None
+        return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack), None
 
     def _changed(self, a, b, wa, stack: TurnStack, seen: _Checked) -> np.ndarray:
         """The kept pairs still unchanged, and every changed pair reaching AP."""
