@@ -173,3 +173,19 @@ def test_touched_windows_are_those_covering_a_change_or_new_extent(seed, ws, edi
         finally:
             pair_matching.FEW_CHANGES = old_few
         assert np.array_equal(got, expected)
+
+
+def test_ap_0_keeps_a_turn_where_no_cell_agrees_among_the_ranked_turns():
+    """Landmark 1 (closed to the north) turns into 2, 3, 4: B turned agrees with A nowhere,
+    but at AP 0 that turn's 0 % match still ranks, as the full matcher per turn finds."""
+    from cslam_game.core.rotation import TurnCache
+    from cslam_game.core.turn_matching import TurnMatcher
+
+    a = LocalMap(np.ones((20, 20), np.int8), (0, 0))
+    b = LocalMap(np.ones((20, 20), np.int8), (0, 0))
+    wa, wb = candidate_windows(a.grid, 3, 0), candidate_windows(b.grid, 3, 0)
+    cache = TurnCache("thesis")
+    got = TurnMatcher(3, 0, (0, 1, 2, 3)).match(a, b, wa, wb, cache)
+    assert [(t.turn, t.match.agree) for t in got.ranked()] == [(0, 9), (1, 0), (2, 0), (3, 0)]
+    for t in got.ranked():
+        assert t.match == best_match(a.grid, cache.turned(b, t.turn).grid, 3, 0)

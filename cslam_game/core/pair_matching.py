@@ -90,8 +90,6 @@ class PairMatcher:
         if found is None:
             return None
         above, floors = found
-        if self.need < 1 and len(above) == 0:  # AP 0 and no cell agrees anywhere: the best
-            return None  # is a pair scoring 0, which only the full matcher lists
         if self.keeps(wa, stack.windows):
             floors = _floors(above, floors, self.ws, max(self.need, 1))
             if floors is not False:
@@ -100,7 +98,10 @@ class PairMatcher:
                 self._checked = _Checked(
                     a.uid, b.uid, len(a.log), len(b.log), *bounds, kept, floors
                 )
-        return _best_per_turn(above, a, b, stack, self.ws)
+        best = _best_per_turn(above, a, b, stack, self.ws)
+        if self.need < 1 and len(best) < len(stack.turns):  # AP 0, a turn where no cell
+            return None  # agrees: its best is a pair scoring 0, which only the full matcher lists
+        return best
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
         """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing).
