@@ -152,9 +152,7 @@ def run_list(args: argparse.Namespace) -> int:
 
 def run_generate(args: argparse.Namespace) -> int:
     """Generate, then write to --out (never over a file without --force) or stdout."""
-    if args.out is not None and args.out.is_dir():
-        raise CslamError(f"{args.out}: is a directory; give a file name for the map")
-    if args.out is not None and args.out.exists() and not args.force:
+    if args.out is not None and args.out.is_file() and not args.force:  # a folder: write_map
         raise CslamError(f"{args.out} exists; use --force to overwrite it")
     world = generate_map(args.size, args.free, args.seed, rooms=args.rooms)
     size = args.size if isinstance(args.size, int) else "x".join(map(str, args.size))

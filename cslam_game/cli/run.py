@@ -7,7 +7,7 @@ import json
 import sys
 
 from ..core.result import RunResult
-from ..core.simulation import simulate
+from ..core.simulation import Simulation
 from ..wording import counted
 from .options import add_sim_options, config_from_args
 
@@ -34,7 +34,7 @@ def main(args: argparse.Namespace) -> int:
             "so the robots can never merge",
             file=sys.stderr,
         )
-    result = simulate(config)
+    result = Simulation(config, world).run()  # the map read once
     print(json.dumps(result.to_dict()) if args.json else summary(result))
     return 0
 
