@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cslam_game.core import mapfile
+from cslam_game.core.mapcheck import check_grid
 from cslam_game.core.mapfile import (
     format_map,
     generate_map,
@@ -213,40 +214,48 @@ def small_free() -> np.ndarray:
     return free
 
 
-def test_validate_world_marker_on_wall():
-    world = WorldMap(free=small_free(), name="code", markers={2: (0, 3)})
+def test_world_built_in_code_with_marker_on_wall_is_refused():
     with pytest.raises(MapError) as info:
-        validate_world(world)
+        WorldMap(free=small_free(), name="code", markers={2: (0, 3)})
     assert str(info.value) == "code:1:4: start marker 2 on a wall"
 
 
-def test_validate_world_uses_file_lines():
-    world = WorldMap(free=small_free(), name="code", markers={2: (2, 0)})
+def test_grid_check_uses_file_lines():
     with pytest.raises(MapError) as info:
-        validate_world(world, "f.txt", lines=[5, 7, 9])
+        check_grid(small_free(), {2: (2, 0)}, "f.txt", lines=[5, 7, 9])
     assert where(info.value) == (9, 1)
 
 
-@pytest.mark.parametrize("markers", [{0: (1, 1)}, {10: (1, 1)}, {1: (5, 1)}, {1: (1, -1)}])
-def test_validate_world_bad_markers(markers):
+@pytest.mark.parametrize(
+    "markers",
+    [{0: (1, 1)}, {10: (1, 1)}, {1: (5, 1)}, {1: (1, -1)}, {1: (1,)}, {1: "a"}, {"1": (1, 1)}],
+)
+def test_world_built_in_code_with_bad_markers_is_refused(markers):
     with pytest.raises(MapError, match="start marker"):
-        validate_world(WorldMap(free=small_free(), markers=markers))
+        WorldMap(free=small_free(), markers=markers)
 
 
 @pytest.mark.parametrize("free", [np.zeros((0, 3), bool), np.ones(4, bool), np.ones((2, 2), int)])
-def test_validate_world_bad_arrays(free):
-    with pytest.raises(MapError):
-        validate_world(WorldMap(free=free))
+def test_world_built_in_code_with_bad_arrays_is_refused(free):
+    with pytest.raises(MapError, match="2-D bool"):
+        WorldMap(free=free)
 
 
-def test_validate_world_disconnected_and_empty():
+def test_world_built_in_code_disconnected_or_empty_is_refused():
     free = small_free()
     free[1, 2] = False
     free[1, 3] = True
     with pytest.raises(MapError, match="2 separate regions"):
-        validate_world(WorldMap(free=free))
+        WorldMap(free=free)
     with pytest.raises(MapError, match="no free cell"):
-        validate_world(WorldMap(free=np.zeros((2, 2), bool)))
+        WorldMap(free=np.zeros((2, 2), bool))
+
+
+def test_validate_world_on_a_world_changed_after_creation():
+    world = WorldMap(free=small_free())
+    world.free[1, 1:3] = False  # the array is the caller's: a later check still sees it
+    with pytest.raises(MapError, match="no free cell"):
+        validate_world(world)
 
 
 # --- writing -----------------------------------------------------------------
@@ -287,7 +296,7 @@ def test_write_map_to_missing_folder_is_a_map_error(tmp_path):
     robots=st.integers(0, 9),
 )
 def test_round_trip_random_maps(size, share, seed, robots):
-    world = generate_map(size, max(1, int(mapfile._capacity(size, size) * share)), seed)
+    world = generate_map(size, max(1, int(mapfile.capacity(size, size) * share)), seed)
     cells = world.free_list()
     rng = np.random.default_rng(seed)
     picks = rng.choice(len(cells), size=min(robots, len(cells)), replace=False)
@@ -402,7 +411,7 @@ def check_generated(world: WorldMap, free: int) -> None:
     seed=st.integers(0, 2**63),
 )
 def test_generated_alleys(h, w, share, seed):
-    free = max(20, int(mapfile._capacity(h, w) * share))
+    free = max(20, int(mapfile.capacity(h, w) * share))
     world = generate_map((h, w), free, seed)
     check_generated(world, free)
     assert world.shape == (h, w)
@@ -413,7 +422,7 @@ def test_generated_alleys(h, w, share, seed):
 @settings(max_examples=25, deadline=None)
 @given(size=st.integers(3, 12), seed=st.integers(0, 1000), data=st.data())
 def test_generated_any_count_up_to_capacity(size, seed, data):
-    free = data.draw(st.integers(1, mapfile._capacity(size, size)))
+    free = data.draw(st.integers(1, mapfile.capacity(size, size)))
     world = generate_map(size, free, seed)
     check_generated(world, free)
     assert not has_2x2(world.free)
@@ -459,7 +468,7 @@ def test_generator_differs_per_seed():
 
 def test_generator_full_capacity_and_tiny():
     for h, w in ((3, 3), (3, 9), (9, 3), (6, 7), (12, 12)):
-        cap = mapfile._capacity(h, w)
+        cap = mapfile.capacity(h, w)
         check_generated(generate_map((h, w), cap, 0), cap)
         check_generated(generate_map((h, w), 1, 0), 1)
 

@@ -10,15 +10,29 @@ from functools import cached_property
 
 import numpy as np
 
+from ..errors import MapError
+
 
 @dataclass(frozen=True)
 class WorldMap:
-    """A validated true map. ``free[r, c]`` is True on free cells; outside the grid is wall."""
+    """A validated true map. ``free[r, c]`` is True on free cells; outside the grid is wall.
+
+    Built in code or read from a file, it is checked alike on creation
+    (``mapcheck``): a 2-D bool grid with a free cell, one connected free region,
+    markers 1-9 on free cells inside the grid; otherwise a ``MapError``.
+    """
 
     free: np.ndarray
     name: str = "map"
     #: fixed start cells from the map file's digit markers: robot number (1-9) -> (row, col)
     markers: dict[int, tuple[int, int]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        from .mapcheck import check_grid  # mapcheck reads worlds; imported late to avoid a cycle
+
+        if not isinstance(self.name, str):
+            raise MapError(repr(self.name), 0, 0, "a map's name must be a string")
+        check_grid(self.free, self.markers, self.name)
 
     @property
     def shape(self) -> tuple[int, int]:
