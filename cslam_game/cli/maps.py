@@ -1,17 +1,23 @@
-"""``cslam maps``: check, list and generate map files (SPEC "Map files")."""
+"""``cslam maps``: check, list, import and generate map files (SPEC "Map files",
+"Moving AI maps")."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from ..core.mapfile import (
     format_map,
+    format_movingai,
     generate_map,
+    is_movingai,
+    largest_region,
     list_maps,
     load_map,
     maps_dir,
+    read_map_grid,
     resolve_map,
     write_map,
 )
@@ -19,18 +25,22 @@ from ..core.world import WorldMap
 from ..errors import CslamError, MapError
 from ..wording import counted
 
+FORMATS = ("text", "movingai")
+
 
 def add_parser(subparsers) -> None:
     """Register ``maps`` and its actions ``check``, ``list``, ``generate``."""
     parser = subparsers.add_parser(
         "maps",
-        help="check, list and generate map files",
-        description="Check, list and generate map files ('#' wall, '.' free, 1-9 start).",
+        help="check, list, import and generate map files",
+        description="Check, list, import and generate map files: ours (*.txt: '#' wall, "
+        "'.' free, 1-9 start) and Moving AI benchmark maps (*.map).",
     )
     actions = parser.add_subparsers(dest="action", metavar="ACTION", parser_class=type(parser))
     actions.required = True
     _add_check(actions)
     _add_list(actions)
+    _add_import(actions)
     _add_generate(actions)
 
 
@@ -52,6 +62,20 @@ def _add_list(actions) -> None:
         description="List the maps in the maps folder ($CSLAM_MAPS_DIR overrides it).",
     )
     p.set_defaults(func=run_list)
+
+
+def _add_import(actions) -> None:
+    p = actions.add_parser(
+        "import",
+        help="convert a map (e.g. Moving AI *.map) to our format",
+        description="Read a map file of either format and write it to --out (format by its "
+        "suffix: *.map Moving AI, else ours). A map split into several free areas keeps "
+        "the largest one (the first on a tie) and says so.",
+    )
+    p.add_argument("file", metavar="FILE", help="map file to read (*.map or *.txt)")
+    p.add_argument("--out", required=True, type=Path, metavar="FILE", help="file to write")
+    p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    p.set_defaults(func=run_import)
 
 
 def _add_generate(actions) -> None:
@@ -86,7 +110,15 @@ def _add_generate(actions) -> None:
         help="number of open rectangular rooms (default 0: alleys only)",
     )
     p.add_argument(
-        "--out", type=Path, metavar="FILE", help="write to FILE (default: standard output)"
+        "--out",
+        type=Path,
+        metavar="FILE",
+        help="write to FILE (default: standard output); *.map writes the Moving AI format",
+    )
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        help="text (ours) or movingai; default: by --out's suffix, text on standard output",
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.set_defaults(func=run_generate)
@@ -135,11 +167,11 @@ def run_list(args: argparse.Namespace) -> int:
     folder = maps_dir()
     names = list_maps()
     if not names:
-        raise CslamError(f"no maps (*.txt) in {folder}")
+        raise CslamError(f"no maps (*.txt, *.map) in {folder}")
     failed = 0
     for name in names:
         try:
-            world = load_map(folder / f"{name}.txt")
+            world = load_map(resolve_map(name))
         except MapError as err:
             print(err, file=sys.stderr)
             failed += 1
@@ -150,17 +182,87 @@ def run_list(args: argparse.Namespace) -> int:
     return 2 if failed else 0
 
 
+def run_import(args: argparse.Namespace) -> int:
+    """Read FILE, keep its largest free area, write --out (never over a file without --force)."""
+    _check_out(args.out, args.force)
+    source = str(args.file)
+    grid = read_map_grid(resolve_map(args.file))
+    if not grid.free.any():
+        raise MapError(source, 0, 0, "no free cell: nothing to import")
+    kept, regions = largest_region(grid.free)
+    markers = {k: cell for k, cell in grid.markers.items() if kept[cell]}
+    world = WorldMap(free=kept, name=args.out.stem, markers=markers)
+    total, left = int(grid.free.sum()), world.free_cells
+    comment = f"imported from {Path(source).name} by: cslam maps import"
+    note = ""
+    if regions > 1:
+        note = (
+            f"; kept the largest of {regions} free areas: {left} of {total} free cells "
+            f"({total - left} dropped)"
+        )
+        comment += f"\nkept the largest of {regions} free areas ({left} of {total} free cells)"
+    dropped = sorted(set(grid.markers) - set(markers))
+    if dropped:
+        note += f"; dropped start markers {', '.join(map(str, dropped))} outside it"
+    write_map(world, args.out, comment)
+    print(f"wrote {args.out}: {describe(world)}{note}")
+    return 0
+
+
+def _check_out(out: Path | None, force: bool) -> None:
+    if out is not None and out.is_file() and not force:  # a folder: write_map says so
+        raise CslamError(f"{out} exists; use --force to overwrite it")
+
+
+def _format_of(args: argparse.Namespace) -> str:
+    """The format to write: --format, else --out's suffix, else ours."""
+    by_suffix = None if args.out is None else ("movingai" if is_movingai(args.out) else "text")
+    if args.format and by_suffix and args.format != by_suffix:
+        raise CslamError(
+            f"--format {args.format} but --out {args.out} names the {by_suffix} format "
+            "(*.map is Moving AI, anything else ours)"
+        )
+    return args.format or by_suffix or "text"
+
+
+class _Progress:
+    """Progress lines on a terminal's stderr once a generation has taken more than 2 s."""
+
+    def __init__(self, stream=sys.stderr, after_s: float = 2.0):
+        self.stream, self.after, self.start = stream, after_s, time.monotonic()
+        self.shown = False
+
+    def __call__(self, line: str) -> None:
+        if time.monotonic() - self.start < self.after or not self.stream.isatty():
+            return
+        self.stream.write(f"\r{line[:78]:<78}")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\r" + " " * 78 + "\r")
+            self.stream.flush()
+
+
 def run_generate(args: argparse.Namespace) -> int:
     """Generate, then write to --out (never over a file without --force) or stdout."""
-    if args.out is not None and args.out.is_file() and not args.force:  # a folder: write_map
-        raise CslamError(f"{args.out} exists; use --force to overwrite it")
-    world = generate_map(args.size, args.free, args.seed, rooms=args.rooms)
+    _check_out(args.out, args.force)
+    kind = _format_of(args)
+    progress = _Progress()
+    try:
+        world = generate_map(args.size, args.free, args.seed, rooms=args.rooms, progress=progress)
+    finally:
+        progress.close()
     size = args.size if isinstance(args.size, int) else "x".join(map(str, args.size))
     rooms = f" --rooms {args.rooms}" if args.rooms else ""
     comment = f"made by: cslam maps generate --size {size} --free {args.free} --seed {args.seed}"
     comment += rooms
     if args.out is None:
-        sys.stdout.write(f"; {comment}\n" + format_map(world))
+        text = (
+            format_movingai(world) if kind == "movingai" else f"; {comment}\n" + format_map(world)
+        )
+        sys.stdout.write(text)
         return 0
     write_map(world, args.out, comment)
     print(f"wrote {args.out}: {describe(world)}")

@@ -43,9 +43,9 @@ def parse_movingai(text: str, source: str = "<string>", *, name: str | None = No
 def read_movingai(text: str, source: str = "<string>") -> Grid:
     """Header and rows checked against each other; connectivity is left to the caller."""
     lines = [line.rstrip() for line in split_lines(text)]
-    height, width, start = _header(lines, source)
-    while len(lines) > start and not lines[-1]:  # blank lines after the grid
+    while lines and not lines[-1]:  # blank lines at the end
         lines.pop()
+    height, width, start = _header(lines, source)
     rows = lines[start:]
     for i, row in enumerate(rows):
         number = start + i + 1
