@@ -21,6 +21,7 @@ from .world import WorldMap
 MAX_SIDE = 1000
 Progress = Callable[[str], None]
 Tick = Callable[[str, int, int], None]  # phase, done, total
+TICK_EVERY = 20000  # cells between two progress lines
 
 
 def generate_map(
@@ -188,7 +189,7 @@ def _grow_tree(grid: np.ndarray, rng: np.random.Generator, tick: Tick) -> None:
         else:
             active.append(step)
             done += 1
-            if not done % 20000:
+            if not done % TICK_EVERY:
                 tick("growing the maze", done, total)
     grid[...] = np.array(cells, dtype=bool).reshape(h, w)
 
@@ -253,7 +254,7 @@ def _prune(
                     ends.add(j)
                 elif nb[j] == 0:
                     ends.discard(j)
-        if not count % 20000:
+        if not count % TICK_EVERY:
             tick("trimming dead ends", total - (count - target), total)
     grid[...] = np.array(cells, dtype=bool).reshape(h, w)
     return True
@@ -316,7 +317,7 @@ def _fill_single(
                 sets[new].add(j)
             else:
                 touching.discard(j)
-        if not count % 5000:
+        if not count % TICK_EVERY:
             tick("opening loops", total - (target - count), total)
     grid[...] = np.array(cells, dtype=bool).reshape(h, w)
     return True
