@@ -127,3 +127,36 @@ def test_maps_folder_lists_and_resolves_moving_ai_maps(monkeypatch, tmp_path):
     assert resolve_map("both.map") == tmp_path / "both.map"
     for name in list_maps():  # every listed name loads (what the game's list offers)
         assert load_map(resolve_map(name)).free.any()
+
+
+HALLS = """type octile
+height 12
+width 16
+map
+@@@@@@@@@@@@@@@@
+@......@@@@@@@@@
+@......@@.....T@
+@......G......T@
+@......@@.....T@
+@@@.@@@@@@@.@@@@
+@@@.@@@@@@@.@@@@
+@@@....S.....@@@
+@@@@@@@.@@@@.@@@
+@@@@@@...@@@.W@@
+@@@@@@...@@@..@@
+@@@@@@@@@@@@@@@@
+"""
+
+
+def test_a_map_with_open_halls_loads_and_runs(tmp_path):
+    """Dragon Age-like open areas: the run explores every cell (its landmark values are
+    mostly 9, the crossing, so matching has little to go on; see docs)."""
+    from cslam_game import SimConfig, simulate
+
+    path = tmp_path / "halls.map"
+    path.write_text(HALLS)
+    world = load_map(path)
+    assert not world.alleys_only() and world.free_cells == 66  # counted by hand, row by row
+    for strategy in ("thesis", "coordinated"):
+        result = simulate(SimConfig(map=str(path), robots=3, ws=3, ap=80, seed=1, strategy=strategy))
+        assert result.explored == 1.0 and result.map == "halls"
