@@ -150,7 +150,7 @@ def test_usage_errors_exit_2(argv, capsys):
     assert "usage:" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("action", ["check", "list", "generate"])
+@pytest.mark.parametrize("action", ["check", "list", "import", "generate"])
 def test_every_option_has_help(action, capsys):
     with pytest.raises(SystemExit) as info:
         main(["maps", action, "--help"])

@@ -158,5 +158,6 @@ def test_a_map_with_open_halls_loads_and_runs(tmp_path):
     world = load_map(path)
     assert not world.alleys_only() and world.free_cells == 66  # counted by hand, row by row
     for strategy in ("thesis", "coordinated"):
-        result = simulate(SimConfig(map=str(path), robots=3, ws=3, ap=80, seed=1, strategy=strategy))
+        config = SimConfig(map=str(path), robots=3, ws=3, ap=80, seed=1, strategy=strategy)
+        result = simulate(config)
         assert result.explored == 1.0 and result.map == "halls"

@@ -118,6 +118,7 @@ def _add_generate(actions) -> None:
     p.add_argument(
         "--format",
         choices=FORMATS,
+        metavar="FMT",
         help="text (ours) or movingai; default: by --out's suffix, text on standard output",
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")

@@ -27,6 +27,7 @@ from .world import WorldMap
 WALL, FREE = "#", "."
 HINT = "(use '#' wall, '.' free, 1-9 start)"
 _BAD = re.compile(r"[^#.1-9]")
+_DIGIT = re.compile(r"[1-9]")
 _LINE_END = re.compile(r"\r\n|\r|\n")
 
 
@@ -53,7 +54,7 @@ def parse_map(text: str, source: str = "<string>", *, name: str | None = None) -
     """Parse map text; ``source`` names the file in error messages."""
     grid = read_grid(text, source)
     check_grid(grid.free, grid.markers, source, grid.lines)
-    return WorldMap(free=grid.free, name=name or name_of(source), markers=grid.markers)
+    return WorldMap.checked(grid.free, name or name_of(source), grid.markers)
 
 
 def read_grid(text: str, source: str = "<string>") -> Grid:
@@ -75,7 +76,8 @@ def read_grid(text: str, source: str = "<string>") -> Grid:
         lines.append(number)
     if not rows:
         raise MapError(source, 1, 1, f"empty map: no grid rows {HINT}")
-    free = np.array([[ch != WALL for ch in row] for row in rows], dtype=bool)
+    codes = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8)  # checked: ASCII
+    free = (codes != ord(WALL)).reshape(len(rows), len(rows[0]))
     return Grid(free, lines, _markers(rows, lines, source))
 
 
@@ -96,9 +98,8 @@ def _markers(rows: list[str], lines: list[int], source: str) -> dict[int, tuple[
     """Digit cells -> {robot: (row, col)}; a robot number may appear once."""
     found: dict[int, tuple[int, int]] = {}
     for r, row in enumerate(rows):
-        for c, ch in enumerate(row):
-            if not ch.isdigit():
-                continue
+        for digit in _DIGIT.finditer(row):
+            c, ch = digit.start(), digit[0]
             robot = int(ch)
             if robot in found:
                 fr, fc = found[robot]

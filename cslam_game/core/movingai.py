@@ -37,7 +37,7 @@ def parse_movingai(text: str, source: str = "<string>", *, name: str | None = No
             hint = "; 'cslam maps import' keeps the largest area"
             raise MapError(err.file, err.line, err.col, err.problem + hint) from None
         raise
-    return WorldMap(free=grid.free, name=name or name_of(source))
+    return WorldMap.checked(grid.free, name or name_of(source), {})
 
 
 def read_movingai(text: str, source: str = "<string>") -> Grid:

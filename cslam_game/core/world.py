@@ -34,6 +34,17 @@ class WorldMap:
             raise MapError(repr(self.name), 0, 0, "a map's name must be a string")
         check_grid(self.free, self.markers, self.name)
 
+    @classmethod
+    def checked(cls, free: np.ndarray, name: str, markers: dict[int, tuple[int, int]]) -> WorldMap:
+        """A world from parts ``mapcheck.check_grid`` has just passed (a reader that checked
+        them with file lines for its messages): skips the second, identical check."""
+        if not isinstance(name, str):
+            raise MapError(repr(name), 0, 0, "a map's name must be a string")
+        world = object.__new__(cls)
+        for key, value in (("free", free), ("name", name), ("markers", markers)):
+            object.__setattr__(world, key, value)
+        return world
+
     @property
     def shape(self) -> tuple[int, int]:
         return self.free.shape  # type: ignore[return-value]
