@@ -161,3 +161,12 @@ def test_a_map_with_open_halls_loads_and_runs(tmp_path):
         config = SimConfig(map=str(path), robots=3, ws=3, ap=80, seed=1, strategy=strategy)
         result = simulate(config)
         assert result.explored == 1.0 and result.map == "halls"
+
+
+def test_shipped_moving_ai_map_is_listed_and_loads_by_name(monkeypatch):
+    monkeypatch.delenv("CSLAM_MAPS_DIR", raising=False)
+    assert "rooms3" in list_maps()
+    path = resolve_map("rooms3")
+    assert path.suffix == ".map" and path.read_text().startswith("type octile\nheight 33\n")
+    world = load_map(path)
+    assert world.shape == (33, 33) and world.free_cells == 500 and not world.alleys_only()

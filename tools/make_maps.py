@@ -15,7 +15,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from cslam_game.core.mapfile import format_map, generate_map, maps_dir  # noqa: E402
+from cslam_game.core.mapfile import (  # noqa: E402
+    format_map,
+    format_movingai,
+    generate_map,
+    maps_dir,
+)
 from cslam_game.core.world import WorldMap  # noqa: E402
 
 
@@ -27,6 +32,7 @@ class Recipe:
     seed: int
     rooms: int = 0
     about: str = "a maze like the thesis's Figure 5.1 maps (which have 90-120 free cells)"
+    suffix: str = ".txt"  # ".map": the Moving AI format (no header lines there)
 
 
 RECIPES = (
@@ -40,6 +46,7 @@ RECIPES = (
     Recipe("rooms1", 21, 170, 7001, rooms=3, about="alleys joining open rectangular rooms"),
     Recipe("rooms2", 29, 330, 7002, rooms=5, about="alleys joining open rectangular rooms"),
     Recipe("markers_demo", 9, 30, 9, about="a small demo map with fixed start cells"),
+    Recipe("rooms3", 33, 500, 7003, rooms=8, suffix=".map"),  # a Moving AI example
 )
 
 
@@ -54,7 +61,10 @@ def build(recipe: Recipe) -> WorldMap:
 
 
 def text(recipe: Recipe, world: WorldMap) -> str:
-    """File text: a ``;`` header saying what the map is and how it was made, then the grid."""
+    """File text: a ``;`` header saying what the map is and how it was made, then the grid
+    (a Moving AI file is just its own header and grid)."""
+    if recipe.suffix == ".map":
+        return format_movingai(world)
     f = world.free
     edges = int((f[1:] & f[:-1]).sum() + (f[:, 1:] & f[:, :-1]).sum())
     p = np.pad(f, 1).astype(int)
@@ -82,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     stale = []
     for recipe in RECIPES:
-        path = args.out / f"{recipe.name}.txt"
+        path = args.out / f"{recipe.name}{recipe.suffix}"
         wanted = text(recipe, build(recipe))
         if args.check:
             if not path.is_file() or path.read_text(encoding="utf-8") != wanted:
