@@ -38,20 +38,21 @@ class RankedSet:
         if not self._has[i]:
             self._has[i] = 1
             self._size += 1
-            self._change(i, 1)
+            tree, n = self._tree, self._n
+            i += 1
+            while i <= n:
+                tree[i] += 1
+                i += i & -i
 
     def discard(self, i: int) -> None:
         if self._has[i]:
             self._has[i] = 0
             self._size -= 1
-            self._change(i, -1)
-
-    def _change(self, i: int, delta: int) -> None:
-        tree, n = self._tree, self._n
-        i += 1
-        while i <= n:
-            tree[i] += delta
-            i += i & -i
+            tree, n = self._tree, self._n
+            i += 1
+            while i <= n:
+                tree[i] -= 1
+                i += i & -i
 
     def kth(self, k: int) -> int:
         """The k-th smallest member (0-based); ``0 <= k < len(self)``."""
