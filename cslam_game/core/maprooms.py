@@ -6,8 +6,6 @@ from collections import deque
 
 import numpy as np
 
-from .mapcheck import NEIGHBOURS
-
 Room = tuple[int, int, int, int]  # r0, c0, rows, cols
 
 
@@ -76,41 +74,55 @@ def _free_path(grid: np.ndarray, path: list[tuple[int, int]]) -> tuple[int, int]
 def _path_to_room(
     grid: np.ndarray, allowed: np.ndarray, pending: list[Room]
 ) -> tuple[list[tuple[int, int]], Room] | None:
-    """Breadth-first from the free region to a door cell of the nearest pending room."""
-    shape = grid.shape
-    near = np.zeros(shape, dtype=bool)
-    door_of: dict[tuple[int, int], Room] = {}
+    """Breadth-first from the free region to a door cell of the nearest pending room.
+
+    Sources in row-major order, neighbours N, E, S, W; on flat lists (cell
+    ``i``, row stride ``w``: free and passable cells are inside the border, so
+    ``i +- 1`` and ``i +- w`` stay on the map).
+    """
+    h, w = grid.shape
+    near = np.zeros(grid.shape, dtype=bool)
+    door_of: dict[int, Room] = {}  # the doors of two rooms never coincide (two walls apart)
     for room in pending:
-        inside = _room_mask(shape, room)
-        near |= _room_mask(shape, room, 1)
-        for r, c in np.argwhere(touches(inside) & ~inside & allowed).tolist():
-            door_of[(r, c)] = room
-    passable = allowed & ~grid & ~near
-    parent: dict[tuple[int, int], tuple[int, int] | None] = {}
-    queue = deque()
-    for cell in map(tuple, np.argwhere(grid).tolist()):
-        parent[cell] = None
-        queue.append(cell)
+        r0, c0, rh, rw = room
+        near[max(r0 - 1, 0) : r0 + rh + 1, max(c0 - 1, 0) : c0 + rw + 1] = True
+        sides = [(r0 - 1, c) for c in range(c0, c0 + rw)] + [
+            (r0 + rh, c) for c in range(c0, c0 + rw)
+        ]
+        sides += [(r, c0 - 1) for r in range(r0, r0 + rh)] + [
+            (r, c0 + rw) for r in range(r0, r0 + rh)
+        ]
+        for r, c in sides:
+            if 0 <= r < h and 0 <= c < w and allowed[r, c]:
+                door_of[r * w + c] = room
+    passable = (allowed & ~grid & ~near).ravel().tolist()
+    free = grid.ravel().tolist()
+    parent = [-2] * (h * w)  # -2 not reached, -1 a source (a free cell)
+    sources = np.flatnonzero(grid).tolist()
+    for i in sources:
+        parent[i] = -1
+    queue = deque(sources)
+    steps = (-w, 1, w, -1)  # N, E, S, W, the order of mapcheck.NEIGHBOURS
     while queue:
-        r, c = queue.popleft()
-        for dr, dc in NEIGHBOURS:
-            nxt = (r + dr, c + dc)
-            if nxt in parent:
+        i = queue.popleft()
+        for d in steps:
+            j = i + d
+            if parent[j] != -2:
                 continue
-            if nxt in door_of:
-                parent[nxt] = (r, c)
-                return _unwind(parent, nxt, grid), door_of[nxt]
-            if passable[nxt]:
-                parent[nxt] = (r, c)
-                queue.append(nxt)
+            if j in door_of:
+                parent[j] = i
+                return _unwind(parent, j, free, w), door_of[j]
+            if passable[j]:
+                parent[j] = i
+                queue.append(j)
     return None
 
 
-def _unwind(parent: dict, cell: tuple[int, int] | None, grid: np.ndarray) -> list[tuple[int, int]]:
+def _unwind(parent: list[int], cell: int, free: list[bool], w: int) -> list[tuple[int, int]]:
     """The path's new cells, from the free region out to ``cell``."""
     path = []
-    while cell is not None and not grid[cell]:
-        path.append(cell)
+    while cell >= 0 and not free[cell]:
+        path.append(divmod(cell, w))
         cell = parent[cell]
     return path[::-1]
 
