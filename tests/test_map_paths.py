@@ -105,3 +105,25 @@ def test_cli_says_one_line_and_exits_2(tmp_path, capsys, kind):
     assert main(["run", "--map", name]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("cslam run: error: ")
+
+
+@pytest.mark.parametrize("action", ["generate", "import"])
+def test_out_paths_the_file_system_rejects_are_one_line(tmp_path, capsys, action):
+    src = tmp_path / "src.txt"
+    src.write_text(GRID)
+    argv = {
+        "generate": ["maps", "generate", "--size", "9", "--free", "20"],
+        "import": ["maps", "import", str(src)],
+    }[action]
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    cases = {
+        str(tmp_path / ("m" * 300 + ".txt")): "file name too long for the file system",
+        str(tmp_path): "is a directory; give a file name for the map",
+        str(afile / "x.txt"): "cannot write map file: Not a directory",
+    }
+    for out, words in cases.items():
+        assert main([*argv, "--out", out, "--force"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and words in err[0], err
+    assert afile.read_text() == "x"

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from ..core.mapfile import (
+    check_out,
     format_map,
     format_movingai,
     generate_map,
@@ -211,8 +212,8 @@ def run_import(args: argparse.Namespace) -> int:
 
 
 def _check_out(out: Path | None, force: bool) -> None:
-    if out is not None and out.is_file() and not force:  # a folder: write_map says so
-        raise CslamError(f"{out} exists; use --force to overwrite it")
+    if out is not None:
+        check_out(out, force)
 
 
 def _format_of(args: argparse.Namespace) -> str:

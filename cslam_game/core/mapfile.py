@@ -19,7 +19,7 @@ from .mapcheck import (
 )
 from .mapfind import list_maps, maps_dir, resolve_map
 from .mapgen import MAX_SIDE, capacity, generate_map
-from .mapio import format_for, is_movingai, load_map, open_map, read_map_grid, write_map
+from .mapio import check_out, format_for, is_movingai, load_map, open_map, read_map_grid, write_map
 from .maptext import FREE, WALL, format_map, parse_map
 from .movingai import format_movingai, parse_movingai
 
@@ -28,6 +28,7 @@ __all__ = [
     "MAX_SIDE",
     "WALL",
     "capacity",
+    "check_out",
     "components",
     "format_for",
     "format_map",

@@ -8,9 +8,10 @@ row, into a one-line ``MapError``.
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 
-from ..errors import MapError
+from ..errors import CslamError, MapError
 from . import maptext, movingai
 from .mapfind import is_regular, problem_of, resolve_map
 from .maptext import Grid
@@ -52,13 +53,28 @@ def write_map(world: WorldMap, path: str | os.PathLike[str], comment: str | None
     header = ""
     if comment is not None and not is_movingai(path):
         header = "".join(f"; {ln}".rstrip() + "\n" for ln in comment.split("\n"))
-    if Path(path).is_dir():
-        raise MapError(str(path), 0, 0, "is a directory; give a file name for the map")
+    check_out(path, force=True)
     text = header + format_for(world, path)
     try:
         Path(path).write_text(text, encoding="utf-8", newline="\n")
     except OSError as err:
         raise MapError(str(path), 0, 0, problem_of(err, Path(path), "write")) from None
+
+
+def check_out(path: str | os.PathLike[str], force: bool) -> None:
+    """Refuse, before any work, a map file to write that is a folder, that the file system
+    rejects (too long a name, no permission) or that exists (unless ``force``)."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return  # a missing folder is reported by the write itself
+    except (OSError, ValueError) as err:  # ValueError: a NUL in the path
+        problem = problem_of(err, Path(path), "write") if isinstance(err, OSError) else str(err)
+        raise MapError(str(path), 0, 0, problem) from None
+    if stat.S_ISDIR(mode):
+        raise MapError(str(path), 0, 0, "is a directory; give a file name for the map")
+    if not force:
+        raise CslamError(f"{path} exists; use --force to overwrite it")
 
 
 def _read_text(path: str | os.PathLike[str]) -> tuple[str, str]:
