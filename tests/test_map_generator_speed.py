@@ -3,6 +3,7 @@ would, stay linear in the area, refuse impossible rooms up front and report prog
 
 from __future__ import annotations
 
+import io
 import time
 
 import numpy as np
@@ -182,3 +183,28 @@ def test_loop_opening_from_a_few_cells_matches_the_rescan(start):
         ok_fast = mapgen._fill_single(fast, allowed, target, np.random.default_rng(seed), quiet)
         ok_slow = reference_fill(slow, allowed, target, np.random.default_rng(seed))
         assert ok_fast == ok_slow and np.array_equal(fast, slow), seed
+
+
+class FakeTerminal(io.StringIO):
+    def __init__(self, tty: bool):
+        super().__init__()
+        self.tty = tty
+
+    def isatty(self) -> bool:
+        return self.tty
+
+
+@pytest.mark.parametrize("tty", [True, False])
+def test_cli_progress_only_on_a_terminal_and_only_after_the_delay(tty, monkeypatch):
+    from cslam_game.cli.maps import _Progress
+
+    monkeypatch.setattr(mapgen, "TICK_EVERY", 50)
+    late = _Progress(FakeTerminal(tty), after_s=0.0)
+    mapgen.generate_map(41, 30, 2, progress=late)
+    late.close()
+    shown = late.stream.getvalue()
+    assert ("attempt 1 of at most 20: growing the maze" in shown) == tty
+    assert shown.endswith("\r") == tty  # the line is wiped before the result is printed
+    early = _Progress(FakeTerminal(True), after_s=60.0)
+    mapgen.generate_map(41, 30, 2, progress=early)
+    assert early.stream.getvalue() == ""
