@@ -7,6 +7,7 @@ import errno
 import numpy as np
 import pytest
 
+from cslam_game import SimConfig, simulate
 from cslam_game.cli import main
 from cslam_game.core import mapfind
 from cslam_game.core.mapfile import load_map, open_map, resolve_map
@@ -27,6 +28,10 @@ def test_name_longer_than_the_file_system_allows(tmp_path):
     assert "file name too long" in refusal(long).problem
     assert "file name too long" in refusal(str(tmp_path / long)).problem
     assert "file name too long" in refusal(long + ".map").problem
+    with pytest.raises(MapError, match="file name too long"):
+        load_map(tmp_path / long)
+    with pytest.raises(MapError, match="file name too long"):  # through the API
+        simulate(SimConfig(map=long))
 
 
 def test_symlink_loop_is_named(tmp_path):
