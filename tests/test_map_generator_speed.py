@@ -131,16 +131,23 @@ def test_ranked_set_equals_a_sorted_list(n, data):
     assert [ranked.kth(k) for k in range(len(order))] == order
 
 
-def test_small_map_in_a_large_grid_is_quick_and_linear():
-    """Trimming a 201x201 maze to 5 cells took 5 s with a rescan per cell; each step now
-    costs O(log n). Double the side, about four times the time (not sixteen)."""
-    times = []
-    for side in (101, 201):
-        start = time.perf_counter()
-        world = mapgen.generate_map(side, 5, 1)
-        times.append(time.perf_counter() - start)
-        assert world.free_cells == 5
-    assert times[1] < 12 * times[0] + 0.5, times
+def test_whole_map_scans_do_not_grow_with_the_cells_changed(monkeypatch):
+    """Trimming a 201x201 maze to 5 cells once rescanned the whole map per removed cell
+    (about 20,000 scans, 5 s); now each attempt scans a fixed number of times."""
+    calls = {"scans": 0}
+    for name in ("neighbour_count", "_fits_mask", "_closes_loop", "touches"):
+        real = getattr(mapgen, name)
+
+        def counted(*args, real=real):
+            calls["scans"] += 1
+            return real(*args)
+
+        monkeypatch.setattr(mapgen, name, counted)
+    for side, free in ((201, 5), (101, 3000)):
+        calls["scans"] = 0
+        world = mapgen.generate_map(side, free, 1)
+        assert world.free_cells == free
+        assert calls["scans"] <= 3 * 6, (side, calls)  # 3 attempts at most, 6 scans each
 
 
 @pytest.mark.parametrize(
