@@ -78,3 +78,25 @@ def test_a_valid_random_moving_ai_grid_reads_as_written(h, w, seed):
         assert "no free cell" in err.problem or "not connected" in err.problem
     else:
         assert world.free.tolist() == want
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    name=st.one_of(
+        st.text(max_size=20),
+        st.text(alphabet="m/.\0~ \r\n", max_size=12),
+        st.integers(200, 5000).map(lambda n: "m" * n),
+        st.integers(2, 80).map(lambda n: "x/" * n + "m" * 300),
+    )
+)
+def test_any_map_name_is_a_map_or_a_map_error(name):
+    from cslam_game.core.mapfile import open_map
+
+    start = time.perf_counter()
+    try:
+        world = open_map(name)
+    except MapError as err:
+        assert "\n" not in str(err) and "\r" not in str(err)
+    else:
+        assert isinstance(world, WorldMap)
+    assert time.perf_counter() - start < BOUND_S

@@ -61,6 +61,16 @@ def test_permission_denied_on_the_folder(tmp_path, monkeypatch):
     assert str(err) == f"{path}: {err.problem}"
 
 
+def test_a_line_break_in_a_name_is_quoted_so_the_error_stays_one_line(tmp_path):
+    err = refusal(str(tmp_path / "two\nlines.txt"))
+    assert "\n" not in str(err) and str(err).startswith("'") and "no such map file" in str(err)
+    path = tmp_path / "bad\rname.txt"
+    path.write_text("#x#\n")
+    with pytest.raises(MapError) as info:
+        load_map(path)
+    assert str(info.value).startswith(f"{str(path)!r}:1:2: unknown character 'x'")
+
+
 def test_nul_in_a_name_is_a_map_error():
     assert "NUL" in refusal("map\0one").problem
     with pytest.raises(MapError, match="NUL"):

@@ -59,11 +59,11 @@ def resolve_map(name_or_path: str | os.PathLike[str]) -> Path:
         raise MapError("--map", 0, 0, "empty map name; see 'cslam maps list'")
     if "\0" in text:
         raise MapError(repr(text), 0, 0, "a map name cannot hold a NUL character")
-    path = Path(text)
-    if _exists(path, text):
+    source, path = shown(text), Path(text)
+    if _exists(path, source):
         return path
     if path.parent != Path(".") or path.name in ("", ".", ".."):
-        raise MapError(text, 0, 0, _missing(path))
+        raise MapError(source, 0, 0, _missing(path))
     stem = path.name
     if path.suffix in SUFFIXES:
         stem, suffixes = path.stem, (path.suffix,)
@@ -71,10 +71,16 @@ def resolve_map(name_or_path: str | os.PathLike[str]) -> Path:
         suffixes = SUFFIXES
     for suffix in suffixes:
         candidate = maps_dir() / f"{stem}{suffix}"
-        if _exists(candidate, text):
+        if _exists(candidate, source):
             return candidate
     known = ", ".join(list_maps()) or "none"
-    raise MapError(text, 0, 0, f"no such map; known maps: {known}")
+    raise MapError(source, 0, 0, f"no such map; known maps: {known}")
+
+
+def shown(text: str) -> str:
+    """A path as messages show it: as is, or quoted when it holds a line break or another
+    control character (an error stays one line)."""
+    return text if text.isprintable() else repr(text)
 
 
 def _exists(path: Path, source: str) -> bool:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..errors import CslamError, MapError
 from . import maptext, movingai
-from .mapfind import is_regular, problem_of, resolve_map
+from .mapfind import is_regular, problem_of, resolve_map, shown
 from .maptext import Grid
 from .world import WorldMap
 
@@ -79,7 +79,7 @@ def check_out(path: str | os.PathLike[str], force: bool) -> None:
 
 def _read_text(path: str | os.PathLike[str]) -> tuple[str, str]:
     """The file's name for messages and its text (UTF-8, checked)."""
-    source = str(path)
+    source = shown(str(path))
     data = _read_bytes(Path(path), source)
     try:
         return source, data.decode("utf-8")
@@ -90,8 +90,8 @@ def _read_text(path: str | os.PathLike[str]) -> tuple[str, str]:
 
 
 def _read_bytes(path: Path, source: str) -> bytes:
-    if "\0" in source:
-        raise MapError(repr(source), 0, 0, "a map path cannot hold a NUL character")
+    if "\0" in str(path):
+        raise MapError(source, 0, 0, "a map path cannot hold a NUL character")
     try:
         if path.is_dir():
             raise MapError(source, 0, 0, "is a directory, not a map file")
