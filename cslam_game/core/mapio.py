@@ -58,7 +58,7 @@ def write_map(world: WorldMap, path: str | os.PathLike[str], comment: str | None
     try:
         Path(path).write_text(text, encoding="utf-8", newline="\n")
     except OSError as err:
-        raise MapError(str(path), 0, 0, problem_of(err, Path(path), "write")) from None
+        raise MapError(shown(str(path)), 0, 0, problem_of(err, Path(path), "write")) from None
 
 
 def check_out(path: str | os.PathLike[str], force: bool) -> None:
@@ -70,9 +70,9 @@ def check_out(path: str | os.PathLike[str], force: bool) -> None:
         return  # a missing folder is reported by the write itself
     except (OSError, ValueError) as err:  # ValueError: a NUL in the path
         problem = problem_of(err, Path(path), "write") if isinstance(err, OSError) else str(err)
-        raise MapError(str(path), 0, 0, problem) from None
+        raise MapError(shown(str(path)), 0, 0, problem) from None
     if stat.S_ISDIR(mode):
-        raise MapError(str(path), 0, 0, "is a directory; give a file name for the map")
+        raise MapError(shown(str(path)), 0, 0, "is a directory; give a file name for the map")
     if not force:
         raise CslamError(f"{path} exists; use --force to overwrite it")
 
