@@ -8,12 +8,27 @@ from __future__ import annotations
 
 import math
 import numbers
+import operator
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
+
+import numpy as np
 
 from .core import landmarks, planning
 from .core.world import WorldMap
 from .errors import ConfigError
+
+
+#: Bounds of the numeric fields (docs/DECISIONS.md "Hostile input"): far above any
+#: useful value, low enough that every product the engine forms (WS², AP x WS², the
+#: step counter) stays exact and fast. ``load_world`` bounds robots by the map; a WS
+#: larger than the map is legal (no window fits, so nothing merges).
+MAX_WS = 10_000
+MAX_ROBOTS = 10**7
+MAX_SEED = 2**64 - 1  #: what a uint64 column (numpy, pandas) holds
+MAX_STEPS = 10**9
+MAX_COMM_RANGE = 10**7
+MAX_GUARD_OVERLAP = 10**6
 
 
 @dataclass(frozen=True)
@@ -41,6 +56,7 @@ class SimConfig:
     #: accept only unambiguous, well-supported merges, and undo merges later contradicted
     merge_guard: bool = False
     #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS²
+    #: (with ``merge_guard`` only)
     guard_overlap: float = 0.5
     #: start headings: ``north`` (thesis: every robot faces north) or ``random`` (seeded; each
     #: robot maps in its own turned frame and matching tries all four rotations)
@@ -52,25 +68,25 @@ class SimConfig:
     comm_loss: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_int("robots", self.robots, low=1)
-        _check_int("ws", self.ws, low=2)
-        _check_int("seed", self.seed, low=0)
-        if not isinstance(self.merge_guard, bool):
+        _check_int(self, "robots", low=1, high=MAX_ROBOTS)
+        _check_int(self, "ws", low=2, high=MAX_WS)
+        _check_int(self, "seed", low=0, high=MAX_SEED)
+        if not isinstance(self.merge_guard, (bool, np.bool_)):
             raise ConfigError(f"merge_guard must be True or False, got {self.merge_guard!r}")
-        if not isinstance(self.guard_overlap, numbers.Real) or not 0 <= self.guard_overlap:
-            raise ConfigError(f"guard_overlap must be a number >= 0, got {self.guard_overlap!r}")
+        object.__setattr__(self, "merge_guard", bool(self.merge_guard))
+        overlap = _check_float(
+            self, "guard_overlap", 0, MAX_GUARD_OVERLAP, f"a number >= 0 (at most {MAX_GUARD_OVERLAP:,})"
+        )
+        if not self.merge_guard and overlap != GUARD_OVERLAP:
+            raise ConfigError("guard_overlap works with merge_guard only (it sets the guard's rule)")
         if self.max_steps is not None:
-            _check_int("max_steps", self.max_steps, low=0)
-        if not isinstance(self.ap, numbers.Real) or isinstance(self.ap, bool):
-            raise ConfigError(f"ap must be a number from 0 to 100, got {self.ap!r}")
-        if not (0 <= float(self.ap) <= 100) or math.isnan(float(self.ap)):
-            raise ConfigError(f"ap must be from 0 to 100, got {self.ap}")
-        object.__setattr__(self, "ap", float(self.ap))
-        if self.strategy not in planning.STRATEGIES:
+            _check_int(self, "max_steps", low=0, high=MAX_STEPS)
+        _check_float(self, "ap", 0, 100, "from 0 to 100")
+        if not isinstance(self.strategy, str) or self.strategy not in planning.STRATEGIES:
             raise ConfigError(
                 f"unknown strategy {self.strategy!r}; choose from {', '.join(planning.STRATEGIES)}"
             )
-        if self.landmarks not in landmarks.TABLES:
+        if not isinstance(self.landmarks, str) or self.landmarks not in landmarks.TABLES:
             raise ConfigError(
                 f"unknown landmark table {self.landmarks!r}; "
                 f"choose from {', '.join(landmarks.TABLES)}"
@@ -114,43 +130,76 @@ class SimConfig:
 
 
 HEADINGS = ("north", "random")
+GUARD_OVERLAP = SimConfig.guard_overlap  #: the default, the only value without the guard
 
 
 def _check_comm(config: SimConfig) -> None:
     """Headings, communication range and loss (issue 6)."""
-    if config.headings not in HEADINGS:
+    if not isinstance(config.headings, str) or config.headings not in HEADINGS:
         raise ConfigError(
             f"unknown heading mode {config.headings!r}; choose from {', '.join(HEADINGS)}"
         )
     if config.comm_range is not None:
-        _check_int("comm_range", config.comm_range, low=0)
-    loss = config.comm_loss
-    if not isinstance(loss, numbers.Real) or isinstance(loss, bool):
-        raise ConfigError(f"comm_loss must be a probability from 0 to 1, got {loss!r}")
-    if not (0 <= float(loss) <= 1):  # NaN fails too
-        raise ConfigError(f"comm_loss must be a probability from 0 to 1, got {loss}")
-    object.__setattr__(config, "comm_loss", float(loss))
+        _check_int(config, "comm_range", low=0, high=MAX_COMM_RANGE)
+    _check_float(config, "comm_loss", 0, 1, "a probability from 0 to 1")
     if config.headings == "random" and config.merge_guard:
         raise ConfigError(
             "merge_guard works with headings 'north' only (its merge tree has no turns)"
         )
 
 
-def _check_int(name: str, value: object, low: int) -> None:
-    if not isinstance(value, numbers.Integral) or isinstance(value, bool):
+def _check_int(config: SimConfig, name: str, low: int, high: int) -> None:
+    """A whole number in [low, high], stored as a plain ``int`` (numpy integers would
+    break ``json.dumps`` of the result later)."""
+    value = getattr(config, name)
+    if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
         raise ConfigError(f"{name} must be a whole number, got {value!r}")
+    value = operator.index(value)
     if value < low:
         raise ConfigError(f"{name} must be at least {low}, got {value}")
+    if value > high:
+        raise ConfigError(f"{name} must be at most {high:,}, got {_short(value)}")
+    object.__setattr__(config, name, value)
+
+
+def _check_float(config: SimConfig, name: str, low: float, high: float, what: str) -> float:
+    """A finite number in [low, high], stored as a plain ``float``; NaN and inf fail.
+
+    ``what`` says the rule (``from 0 to 100``) for the messages."""
+    value = getattr(config, name)
+    if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)):
+        raise ConfigError(f"{name} must be {what}, got {value!r}")
+    try:
+        number = float(value)
+    except OverflowError:  # a huge int or Fraction
+        number = math.inf
+    if not (low <= number <= high):  # NaN fails too
+        raise ConfigError(f"{name} must be {what}, got {_short(value)}")
+    object.__setattr__(config, name, number)
+    return number
+
+
+def _short(value: object) -> str:
+    """A value for a message, a huge number cut to its first digits."""
+    text = str(value)
+    return text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
 
 
 def _normalise_starts(starts, robots: int) -> tuple[tuple[int, int], ...]:
     try:
-        cells = tuple((int(r), int(c)) for r, c in starts)
+        cells = tuple((_whole(r), _whole(c)) for r, c in starts)
     except (TypeError, ValueError):
-        raise ConfigError(f"starts must be (row, col) pairs, got {starts!r}") from None
+        raise ConfigError(f"starts must be (row, col) pairs of whole numbers, got {starts!r}") from None
     if len(cells) != robots:
         raise ConfigError(f"{len(cells)} start cells given for {robots} robots")
     return cells
+
+
+def _whole(value: object) -> int:
+    """A start coordinate: a whole number (numpy integers too), never 1.5, inf or True."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise TypeError(value)
+    return operator.index(value)
 
 
 def parse_starts(text: str) -> tuple[tuple[int, int], ...]:

@@ -112,15 +112,47 @@ def build_grid(maps: Sequence[str], values: Mapping[str, Sequence], runs: int) -
         if len(given) == 0:
             raise CslamError(f"{option_of(name)} needs at least one value")
         checked = []
+        base = DEFAULT.replace(merge_guard=True) if name == "guard_overlap" else DEFAULT
         for value in given:
             try:
-                normal = getattr(DEFAULT.replace(**{name: value}), name)
+                normal = getattr(base.replace(**{name: value}), name)
             except ConfigError as err:
                 raise CslamError(f"{option_of(name)} {fmt_value(value)}: {err}") from None
             if normal not in checked:
                 checked.append(normal)
         swept.append((name, tuple(checked)))
+    chosen = dict(swept)
+    if chosen["guard_overlap"] != (DEFAULT.guard_overlap,) and False in chosen["merge_guard"]:
+        raise CslamError(
+            "--set guard_overlap works with --merge-guard on only (it sets the guard's rule)"
+        )
+    _check_size(maps, swept, runs)
+    _check_map_names(maps)
     return Grid(tuple(dict.fromkeys(str(m) for m in maps)), tuple(swept), runs)
+
+
+#: most runs one sweep may hold: its task list and run keys stay in memory (about
+#: 600 B a run, 60 MB here), 130 times the thesis's largest table (750 runs)
+MAX_RUNS = 100_000
+
+
+def _check_size(maps: Sequence[str], swept: Sequence[tuple[str, tuple]], runs: int) -> None:
+    """Refuse a grid too large to hold, before building it (``--runs 100000000``)."""
+    cells = len(dict.fromkeys(str(m) for m in maps))
+    for _, vals in swept:
+        cells *= len(vals)
+    if cells * runs > MAX_RUNS:
+        raise CslamError(
+            f"the grid has {cells:,} cells x {runs:,} runs = {cells * runs:,} runs; "
+            f"at most {MAX_RUNS:,} in one sweep: start with fewer --runs, then raise them with --resume"
+        )
+
+
+def _check_map_names(maps: Sequence[str]) -> None:
+    """A map name is a column of results.csv, one physical line per row: no line breaks."""
+    for spec in maps:
+        if any(ch in str(spec) for ch in "\r\n\x00"):
+            raise CslamError(f"--maps {str(spec)!r}: a map name or path cannot hold a line break")
 
 
 def option_of(name: str) -> str:
