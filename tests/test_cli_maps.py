@@ -147,7 +147,8 @@ def test_usage_errors_exit_2(argv, capsys):
     with pytest.raises(SystemExit) as info:
         main(["maps", *argv])
     assert info.value.code == 2
-    assert "usage:" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error:" in err and "--help" in err  # one line, a hint
 
 
 @pytest.mark.parametrize("action", ["check", "list", "generate"])

@@ -8,12 +8,9 @@ import sys
 
 from ..errors import CslamError
 from . import experiment, maps, run
+from .options import OneLineParser as _Parser
 
 COMMANDS = (run, maps, experiment)
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse already exits 2 on bad options; keep its message to one clear line."""
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -3,13 +3,30 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import fields
+from typing import NoReturn
 
 from ..config import HEADINGS, SimConfig, parse_starts
 from ..core import landmarks, planning
 from ..errors import ConfigError
 
 DEFAULTS = SimConfig()
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line on stderr (exit 2), with ``--help``
+    as the hint instead of argparse's 7-16 lines of usage. ``cslam`` and ``cslam-game``
+    both use it (sub-commands too: ``parser_class=OneLineParser``)."""
+
+    def error(self, message: str) -> NoReturn:
+        text = " ".join(message.split())  # argparse's messages may wrap
+        self.exit(2, f"{self.prog}: error: {text} (see '{self.prog} --help')\n")
+
+    def exit(self, status: int = 0, message: str | None = None) -> NoReturn:
+        if message:
+            sys.stderr.write(message)
+        sys.exit(status)
 
 
 def add_sim_options(parser: argparse.ArgumentParser) -> None:

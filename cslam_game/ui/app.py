@@ -719,9 +719,9 @@ def save_png(surface: pygame.Surface, path: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from ..cli.options import add_sim_options
+    from ..cli.options import OneLineParser, add_sim_options
 
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="cslam-game",
         description="Watch robots explore a grid world and merge their maps (C-SLAM). "
         "Opens a window; with --headless renders to files instead.",
