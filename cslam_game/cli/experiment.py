@@ -14,10 +14,11 @@ from pathlib import Path
 
 from ..core import landmarks, planning
 from ..errors import CslamError
-from ..experiments.executors import EXECUTORS, default_jobs
+from ..experiments.executors import EXECUTORS, check_jobs, default_jobs, max_jobs
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
 from ..experiments.runner import KINDS, Experiment, grid_for, run_experiment
 from .options import add_heading_and_comm_options
+from .paths import check_out_dir
 
 _KIND_HELP = {
     "robots": "Table 5.1 / Figures 5.2-5.5: steps vs robots (default maps map1-map5, "
@@ -113,7 +114,8 @@ def add_parser(sub) -> None:
         "--jobs",
         type=int,
         default=None,
-        help=f"parallel workers (default: all cores, here {default_jobs()})",
+        help=f"parallel workers, at most 4 per core (default: all cores, here "
+        f"{default_jobs()}; at most {max_jobs()})",
     )
     o.add_argument(
         "--executor",
@@ -166,12 +168,10 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
     if args.resume and args.overwrite:
         raise CslamError("--resume and --overwrite exclude each other")
     grid = grid_for(args.kind, args.maps, _values(args), args.runs)
-    jobs = default_jobs() if args.jobs is None else args.jobs
-    if jobs < 1:
-        raise CslamError(f"--jobs must be at least 1, got {jobs}")
+    jobs = default_jobs() if args.jobs is None else check_jobs(args.jobs)
     if args.scheduler and args.executor != "dask":
         raise CslamError("--scheduler needs --executor dask")
-    out = args.out or Path("results") / args.kind
+    out = check_out_dir(args.out or Path("results") / args.kind)
     return Experiment(
         kind=args.kind,
         grid=grid,

@@ -5,8 +5,11 @@ the rows are the same whichever runs them and however many jobs there are;
 only the timing columns differ. Rows come back in any order.
 
 To keep the per-run overhead low, the cells and the loaded maps go to each
-worker once (pool initializer; one broadcast ``scatter`` on dask), a task is
-just ``(cell index, seed)``, and tasks travel in chunks.
+worker once (pool initializer; one broadcast ``scatter`` on dask) and a task is
+just ``(cell index, seed)``. The process pool hands out one task at a time, so
+each row comes back (and is written) as soon as its run ends; a worker dies
+with its parent (Linux: ``PR_SET_PDEATHSIG``), so a killed sweep leaves no
+workers computing rows nobody will write.
 """
 
 from __future__ import annotations
@@ -40,6 +43,27 @@ def default_jobs() -> int:
         return len(os.sched_getaffinity(0)) or 1
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+#: most workers per core: more only add memory (a forked worker holds the maps) and
+#: switching, and ``--jobs 500`` would fork 500 processes
+JOBS_PER_CORE = 4
+
+
+def max_jobs() -> int:
+    return JOBS_PER_CORE * default_jobs()
+
+
+def check_jobs(jobs: object) -> int:
+    """``--jobs``: a whole number from 1 to ``max_jobs()``."""
+    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
+        raise CslamError(f"--jobs must be at least 1, got {jobs!r}")
+    if jobs > max_jobs():
+        raise CslamError(
+            f"--jobs {jobs}: at most {max_jobs()} ({JOBS_PER_CORE} per core, "
+            f"{default_jobs()} cores here)"
+        )
+    return jobs
 
 
 def chunk_size(tasks: int, jobs: int) -> int:
@@ -76,10 +100,30 @@ _CELLS: Sequence[Cell] = ()
 _WORLDS: dict[str, WorldMap] = {}
 
 
-def _init_worker(cells: Sequence[Cell], worlds: dict[str, WorldMap]) -> None:
+def _init_worker(cells: Sequence[Cell], worlds: dict[str, WorldMap], parent: int) -> None:
     global _CELLS, _WORLDS
     _CELLS, _WORLDS = cells, worlds
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    # SIGTERM ends a worker at once and silently (the parent's handler, inherited
+    # by fork, would raise in the worker and print a traceback)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with_parent(parent)
+
+
+def _die_with_parent(parent: int) -> None:
+    """Ask the kernel for SIGKILL when the parent dies (Linux; elsewhere a no-op)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        pr_set_pdeathsig = 1
+        libc.prctl(pr_set_pdeathsig, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # no libc prctl: the worker outlives a kill -9
+        return
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
 
 
 def _pool_task(task: Task) -> dict[str, str]:
@@ -106,9 +150,15 @@ class ProcessExecutor:
         self.pool = None
 
     def __enter__(self):
-        self.pool = _context().Pool(
-            self.jobs, initializer=_init_worker, initargs=(list(self.cells), self.worlds)
-        )
+        try:
+            self.pool = _context().Pool(
+                self.jobs, initializer=_init_worker, initargs=(list(self.cells), self.worlds, os.getpid())
+            )
+        except OSError as err:  # BlockingIOError under a process limit, out of memory
+            raise CslamError(
+                f"cannot start {self.jobs} worker processes ({err.strerror or err}): "
+                "try fewer --jobs"
+            ) from None
         return self
 
     def __exit__(self, exc_type, *exc) -> None:
@@ -121,9 +171,9 @@ class ProcessExecutor:
     def run(self, tasks: Sequence[Task]) -> Iterator[dict[str, str]]:
         if not tasks:
             return
-        yield from self.pool.imap_unordered(
-            _pool_task, tasks, chunksize=chunk_size(len(tasks), self.jobs)
-        )
+        # one task at a time: a row is written as its run ends, not when a chunk does
+        # (a task is two integers; the pipe's cost is small beside a run)
+        yield from self.pool.imap_unordered(_pool_task, tasks, chunksize=1)
 
 
 # -- dask.distributed --------------------------------------------------------------

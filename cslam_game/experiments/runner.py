@@ -12,6 +12,7 @@ Files in the output folder:
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -19,9 +20,10 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import CslamError
-from .executors import default_jobs, make_executor
+from .executors import check_jobs, default_jobs, make_executor
 from .grid import Grid, build_grid, check_cells, load_worlds
-from .store import ResultStore, key_of, run_key
+from .lock import FolderLock
+from .store import ResultStore, os_problem, key_of, run_key
 from .summary import summarize, write_summary
 
 ALL_MAPS = ("map1", "map2", "map3", "map4", "map5")
@@ -103,24 +105,61 @@ def run_experiment(
     after each run is written (a progress bar hangs there).
     """
     t0 = time.perf_counter()
-    if exp.jobs < 1:
-        raise CslamError(f"--jobs must be at least 1, got {exp.jobs}")
+    check_jobs(exp.jobs)
     worlds = load_worlds(exp.grid.maps, exp.keep_markers)
     cells = exp.grid.cells()
     check_cells(cells, worlds)
     out = Path(exp.out)
+    make_folder(out)
+    try:
+        with FolderLock(out, exp.command) as lock:  # one sweep per folder at a time
+            todo, kept, rows, notes = _run_missing(exp, cells, worlds, out, on_start, on_row)
+            notes[:0] = lock.notes
+            summary = summarize(cells, rows)
+            files = [out / "results.csv", out / "summary.csv", out / "report.md"]
+            write_summary(files[1], summary)
+            pictures = []
+            if exp.plots:
+                from .plots import make_plots
+
+                pictures = make_plots(out, exp, summary, rows)
+            from .report import write_report
+
+            write_report(files[2], exp, summary, pictures)
+    except OSError as err:  # disk full, permissions: one line, results.csv stays valid
+        raise CslamError(
+            f"{os_problem(out, err)} (results.csv keeps every finished run: --resume)"
+        ) from None
+    return Outcome(summary, len(todo), kept, notes, files + pictures, time.perf_counter() - t0)
+
+
+def make_folder(out: Path) -> None:
+    """Create the output folder, or say in one line why it cannot be one."""
+    if out.exists() and not out.is_dir():
+        raise CslamError(f"--out {out}: is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise CslamError(f"--out {out}: {(err.strerror or str(err)).lower()}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise CslamError(f"--out {out}: cannot write in that folder (permission denied)")
+
+
+def _run_missing(exp, cells, worlds, out, on_start, on_row):
+    """Open results.csv, run what it lacks, write each row as it comes back."""
     with ResultStore(out / "results.csv").open(exp.resume, exp.overwrite) as store:
         tasks = exp.grid.tasks()
         _refuse_foreign_rows(store, {run_key(cells[i], s) for i, s in tasks})
         todo = [(i, s) for i, s in tasks if run_key(cells[i], s) not in store.keys]
         kept = len(tasks) - len(todo)
         _write_meta(out / "experiment.json", exp)
-        executor = make_executor(
-            exp.executor, cells, worlds, exp.jobs, exp.scheduler, **exp.executor_options
-        )
         if not todo and on_start:
             on_start(0, kept)
         if todo:
+            jobs = min(exp.jobs, len(todo))  # never more workers than runs
+            executor = make_executor(
+                exp.executor, cells, worlds, jobs, exp.scheduler, **exp.executor_options
+            )
             with executor:  # workers start before the caller's progress thread
                 if on_start:
                     on_start(len(todo), kept)
@@ -128,20 +167,7 @@ def run_experiment(
                     store.append(row)
                     if on_row:
                         on_row(row)
-        rows = store.rows
-        notes = list(store.notes)
-    summary = summarize(cells, rows)
-    files = [out / "results.csv", out / "summary.csv", out / "report.md"]
-    write_summary(files[1], summary)
-    pictures = []
-    if exp.plots:
-        from .plots import make_plots
-
-        pictures = make_plots(out, exp, summary, rows)
-    from .report import write_report
-
-    write_report(files[2], exp, summary, pictures)
-    return Outcome(summary, len(todo), kept, notes, files + pictures, time.perf_counter() - t0)
+        return todo, kept, store.rows, list(store.notes)
 
 
 def _refuse_foreign_rows(store: ResultStore, keys: set) -> None:

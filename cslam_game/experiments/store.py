@@ -24,6 +24,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from .. import __version__
+from ..wording import counted
 from ..core.result import RunResult
 from ..errors import CslamError
 from .grid import PARAMS, Cell, fmt_value
@@ -136,6 +137,36 @@ def _valid(values: list[str] | None) -> bool:
     return row["explored"] in ("True", "False") and bool(row["version"])
 
 
+#: (column, text) -> the problem with that parameter value, or "" (values repeat a lot)
+_CHECKED: dict[tuple[str, str], str] = {}
+
+
+def bad_parameter(row: dict[str, str]) -> str:
+    """The first parameter column whose value no run could have (``robots`` = ``x2``),
+    as ``column 'text': problem``; "" when every one is a value ``SimConfig`` takes."""
+    from .grid import CELL_PARAMS, DEFAULT, parse_value
+
+    for name in CELL_PARAMS:
+        text = row[name]
+        problem = _CHECKED.get((name, text))
+        if problem is None:
+            base = DEFAULT.replace(merge_guard=True) if name == "guard_overlap" else DEFAULT
+            try:
+                value = None if text == "" else parse_value(name, text)
+                base.replace(**{name: value})
+                problem = ""
+            except CslamError as err:
+                problem = str(err)
+            if len(_CHECKED) < 10_000:
+                _CHECKED[(name, text)] = problem
+        if problem:
+            return f"column {name} {text!r}: {problem}"
+    return ""
+
+
+BOM = "\ufeff".encode()
+
+
 class ResultStore:
     """The append-only CSV of one experiment folder."""
 
@@ -144,10 +175,21 @@ class ResultStore:
         self.rows: list[dict[str, str]] = []  #: every valid row, first copy of each run
         self.keys: set[tuple[str, ...]] = set()
         self.notes: list[str] = []  #: what was repaired, for the user
-        self._file = None
+        self._fd: int | None = None
+        self._size = 0  #: bytes of whole lines in the file: what a failed write returns to
 
     def open(self, resume: bool = False, overwrite: bool = False) -> ResultStore:
         """Start a new file, or with ``resume`` load and repair the existing one."""
+        try:
+            return self._open(resume, overwrite)
+        except OSError as err:
+            raise CslamError(os_problem(self.path, err)) from None
+
+    def _open(self, resume: bool, overwrite: bool) -> ResultStore:
+        if self.path.is_dir():
+            raise CslamError(f"{self.path} is a folder, not a results file: use another --out")
+        if self.path.parent.exists() and not self.path.parent.is_dir():
+            raise CslamError(f"{self.path.parent} is a file, not a folder: use another --out")
         exists = self.path.exists() and self.path.stat().st_size > 0
         if exists and not (resume or overwrite):
             raise CslamError(
@@ -158,8 +200,9 @@ class ResultStore:
         if exists and resume:
             self._load()
         else:
-            self.path.write_text(_line(COLUMNS), encoding="utf-8", newline="")
-        self._file = open(self.path, "a", encoding="utf-8", newline="")
+            _replace(self.path, _line(COLUMNS).encode())
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+        self._size = os.fstat(self._fd).st_size
         return self
 
     def _load(self) -> None:
@@ -168,55 +211,94 @@ class ResultStore:
         partial = lines.pop()  # after the last newline: b"" unless the last write was cut
         if not lines:  # not even a whole header: start again
             self.notes.append(f"{self.path}: dropped a partial header")
-            self.path.write_text(_line(COLUMNS), encoding="utf-8", newline="")
+            _replace(self.path, _line(COLUMNS).encode())
             return
-        header = _parse(lines[0])
+        rewrite = False  # True: what stays is not a prefix of the file (write it anew)
+        if lines[0].startswith(BOM):  # an editor's byte order mark: not part of the header
+            lines[0] = lines[0][len(BOM) :]
+            self.notes.append(f"{self.path}: removed a byte order mark (BOM)")
+            rewrite = True
+        header = _parse(lines[0].rstrip(b"\r"))
         if header != list(COLUMNS):
             raise CslamError(
                 f"{self.path}: its columns differ from this version's ({__version__}); "
                 "resume it with the version that wrote it, or use another --out"
             )
-        keep = len(lines[0]) + 1
-        repeated = 0
+        kept = [lines[0]]
+        last = max((i for i, ln in enumerate(lines) if ln.strip()), default=0)
+        repeated = blank = 0
         for number, line in enumerate(lines[1:], start=2):
+            if not line.strip():  # an empty line (an editor's, the end of a file): nothing
+                blank += 1
+                rewrite = True
+                continue
             values = _parse(line)
-            if not _valid(values):
-                if number == len(lines):  # the last whole line: an interrupted write
+            problem = f"corrupt row (expected {len(COLUMNS)} fields)"
+            if _valid(values):
+                row = dict(zip(COLUMNS, values))
+                bad = bad_parameter(row)
+                problem = f"corrupt row: {bad}" if bad else ""
+            if problem:
+                if number - 1 == last:  # the last whole line: an interrupted write
                     self.notes.append(f"{self.path}:{number}: dropped a corrupt last line")
                     break
                 raise CslamError(
-                    f"{self.path}:{number}: corrupt row (expected {len(COLUMNS)} fields); "
-                    "delete or repair that line, then --resume"
+                    f"{self.path}:{number}: {problem}; delete or repair that line, then --resume"
                 )
-            row = dict(zip(COLUMNS, values))
-            keep += len(line) + 1
             if key_of(row) in self.keys:
                 repeated += 1
+                rewrite = True
                 continue
             self.keys.add(key_of(row))
             self.rows.append(row)
+            kept.append(line)
         if partial:
             self.notes.append(f"{self.path}:{len(lines) + 1}: dropped a partial last line")
+        if blank:
+            self.notes.append(f"{self.path}: removed {counted(blank, 'empty line')}")
         if repeated:
-            self.notes.append(f"{self.path}: {repeated} repeated run(s) ignored")
-        if keep < len(data):
+            self.notes.append(
+                f"{self.path}: removed {counted(repeated, 'repeated run')} "
+                "(kept the first copy of each)"
+            )
+        text = b"".join(line + b"\n" for line in kept)
+        if rewrite:
+            _replace(self.path, text)
+        elif len(text) < len(data):  # only a cut tail to drop: the rest stays as it is
             with open(self.path, "r+b") as f:
-                f.truncate(keep)
+                f.truncate(len(text))
 
     def append(self, row: dict[str, str]) -> None:
-        """Write one finished run and flush it, so a kill keeps it."""
-        assert self._file is not None, "open() first"
-        self._file.write(_line(row[name] for name in COLUMNS))
-        self._file.flush()
+        """Write one finished run at once (no buffer), so a kill keeps it. A failed
+        write (disk full) is cut back to the last whole row and refused in one line."""
+        assert self._fd is not None, "open() first"
+        data = _line(row[name] for name in COLUMNS).encode("utf-8")
+        try:
+            done = 0
+            while done < len(data):
+                done += _write(self._fd, data[done:])
+        except OSError as err:
+            try:
+                os.ftruncate(self._fd, self._size)  # no partial line left behind
+            except OSError:
+                pass  # --resume drops a partial last line anyway
+            raise CslamError(
+                f"{os_problem(self.path, err)}; its {len(self.rows)} finished runs are "
+                "kept: make room, then run the same command with --resume"
+            ) from None
+        self._size += len(data)
         self.keys.add(key_of(row))
         self.rows.append(row)
 
     def close(self) -> None:
-        if self._file is not None:
-            self._file.flush()
-            os.fsync(self._file.fileno())
-            self._file.close()
-            self._file = None
+        if self._fd is not None:
+            fd, self._fd = self._fd, None
+            try:
+                os.fsync(fd)
+            except OSError:
+                pass  # what was written is there; fsync failing (a pipe, a full disk) is not
+            finally:
+                os.close(fd)
 
     def __enter__(self) -> ResultStore:
         return self
@@ -225,7 +307,48 @@ class ResultStore:
         self.close()
 
 
+def _write(fd: int, data: bytes) -> int:
+    """``os.write`` (a test replaces it with a writer whose disk fills up)."""
+    return os.write(fd, data)
+
+
+def _replace(path: Path, data: bytes) -> None:
+    """Write ``path`` whole through a temporary file: a kill or a full disk leaves either
+    the old file or the new one, never half of it."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        try:
+            done = 0
+            while done < len(data):
+                done += _write(fd, data[done:])
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def os_problem(path: Path, err: OSError) -> str:
+    """``path: problem`` for an OSError, in words (no errno numbers, no traceback)."""
+    where = err.filename if err.filename else path
+    return f"{where}: {(err.strerror or str(err)).lower()}"
+
+
 def read_rows(path: str | os.PathLike[str]) -> list[dict[str, str]]:
-    """Every row of a results.csv (for tests and notebooks), as string dicts."""
-    with open(path, encoding="utf-8", newline="") as f:
-        return list(csv.DictReader(f))
+    """Every row of a CSV (results.csv, summary.csv; for tests and notebooks) as string
+    dicts; of a run repeated in a results.csv, only the first copy. A BOM is skipped."""
+    with open(path, encoding="utf-8-sig", newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or not set(PARAMS) <= set(rows[0]):
+        return rows
+    seen: set[tuple[str | None, ...]] = set()
+    unique = []
+    for row in rows:
+        key = tuple(row.get(name) for name in PARAMS)
+        if key not in seen:
+            seen.add(key)
+            unique.append(row)
+    return unique
