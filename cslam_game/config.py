@@ -18,7 +18,6 @@ from .core import landmarks, planning
 from .core.world import WorldMap
 from .errors import ConfigError
 
-
 #: Bounds of the numeric fields (docs/DECISIONS.md "Hostile input"): far above any
 #: useful value, low enough that every product the engine forms (WS², AP x WS², the
 #: step counter) stays exact and fast. ``load_world`` bounds robots by the map; a WS
@@ -75,10 +74,16 @@ class SimConfig:
             raise ConfigError(f"merge_guard must be True or False, got {self.merge_guard!r}")
         object.__setattr__(self, "merge_guard", bool(self.merge_guard))
         overlap = _check_float(
-            self, "guard_overlap", 0, MAX_GUARD_OVERLAP, f"a number >= 0 (at most {MAX_GUARD_OVERLAP:,})"
+            self,
+            "guard_overlap",
+            0,
+            MAX_GUARD_OVERLAP,
+            f"a number >= 0 (at most {MAX_GUARD_OVERLAP:,})",
         )
         if not self.merge_guard and overlap != GUARD_OVERLAP:
-            raise ConfigError("guard_overlap works with merge_guard only (it sets the guard's rule)")
+            raise ConfigError(
+                "guard_overlap works with merge_guard only (it sets the guard's rule)"
+            )
         if self.max_steps is not None:
             _check_int(self, "max_steps", low=0, high=MAX_STEPS)
         _check_float(self, "ap", 0, 100, "from 0 to 100")
@@ -189,7 +194,9 @@ def _normalise_starts(starts, robots: int) -> tuple[tuple[int, int], ...]:
     try:
         cells = tuple((_whole(r), _whole(c)) for r, c in starts)
     except (TypeError, ValueError):
-        raise ConfigError(f"starts must be (row, col) pairs of whole numbers, got {starts!r}") from None
+        raise ConfigError(
+            f"starts must be (row, col) pairs of whole numbers, got {starts!r}"
+        ) from None
     if len(cells) != robots:
         raise ConfigError(f"{len(cells)} start cells given for {robots} robots")
     return cells

@@ -17,6 +17,7 @@ from ..errors import CslamError
 from ..experiments.executors import EXECUTORS, check_jobs, default_jobs, max_jobs
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
 from ..experiments.runner import KINDS, Experiment, grid_for, run_experiment
+from .interrupt import Stop
 from .options import add_heading_and_comm_options
 from .paths import check_out_dir
 
@@ -214,8 +215,10 @@ def main(args: argparse.Namespace) -> int:
     err = Console(stderr=True, quiet=args.quiet)
     out = Console(quiet=args.quiet, width=None if sys.stdout.isatty() else 120)
     progress = _Progress(err, exp)
+    stop = Stop(at_once=True)  # Ctrl-C or SIGTERM: the pool ends, written rows stay
     try:
-        outcome = run_experiment(exp, on_start=progress.start, on_row=progress.advance)
+        with stop:
+            outcome = run_experiment(exp, on_start=progress.start, on_row=progress.advance)
     except KeyboardInterrupt:
         progress.stop()
         print(
@@ -223,7 +226,7 @@ def main(args: argparse.Namespace) -> int:
             "run the same command with --resume to finish",
             file=sys.stderr,
         )
-        return 130
+        return stop.exit_code
     finally:
         progress.stop()
     for note in outcome.notes:  # repairs of results.csv: said even with --quiet

@@ -9,7 +9,9 @@ import sys
 from ..core.result import RunResult
 from ..core.simulation import Simulation
 from ..wording import counted
+from .interrupt import Stop
 from .options import add_sim_options, config_from_args
+from .progress import RunProgress, run_steps
 
 
 def add_parser(sub) -> None:
@@ -21,6 +23,11 @@ def add_parser(sub) -> None:
     )
     add_sim_options(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress bar (shown on a terminal for runs over 2 s); the result is printed",
+    )
     p.set_defaults(func=main)
 
 
@@ -34,9 +41,30 @@ def main(args: argparse.Namespace) -> int:
             "so the robots can never merge",
             file=sys.stderr,
         )
-    result = Simulation(config, world).run()  # the map read once
-    print(json.dumps(result.to_dict()) if args.json else summary(result))
+    sim = Simulation(config, world)  # the map read once
+    with Stop() as stop:  # Ctrl-C / SIGTERM: stop after the step, print what there is
+        run_steps(sim, stop, _progress(args))
+    result = sim.result()
+    text = json.dumps(result.to_dict()) if args.json else summary(result)
+    if stop.requested and not args.json:
+        text = text.replace("stopped at the cap", "interrupted")
+    print(text)
+    if stop.requested:
+        print(
+            f"cslam run: interrupted at step {sim.step_count}: the result so far is above",
+            file=sys.stderr,
+        )
+        return stop.exit_code
     return 0
+
+
+def _progress(args: argparse.Namespace) -> RunProgress | None:
+    """The bar on a terminal's stderr, unless --quiet."""
+    if args.quiet or not sys.stderr.isatty():
+        return None
+    from rich.console import Console
+
+    return RunProgress(Console(stderr=True))
 
 
 def summary(r: RunResult) -> str:

@@ -152,7 +152,9 @@ class ProcessExecutor:
     def __enter__(self):
         try:
             self.pool = _context().Pool(
-                self.jobs, initializer=_init_worker, initargs=(list(self.cells), self.worlds, os.getpid())
+                self.jobs,
+                initializer=_init_worker,
+                initargs=(list(self.cells), self.worlds, os.getpid()),
             )
         except OSError as err:  # BlockingIOError under a process limit, out of memory
             raise CslamError(

@@ -144,7 +144,8 @@ def _check_size(maps: Sequence[str], swept: Sequence[tuple[str, tuple]], runs: i
     if cells * runs > MAX_RUNS:
         raise CslamError(
             f"the grid has {cells:,} cells x {runs:,} runs = {cells * runs:,} runs; "
-            f"at most {MAX_RUNS:,} in one sweep: start with fewer --runs, then raise them with --resume"
+            f"at most {MAX_RUNS:,} in one sweep: start with fewer --runs, "
+            "then raise them with --resume"
         )
 
 

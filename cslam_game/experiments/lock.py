@@ -51,7 +51,9 @@ class FolderLock:
             os.close(fd)  # the holder removed that file as we opened it: lock the new one
         old = _read(fd)
         if old:  # a lock file nobody holds: its sweep died without removing it
-            self.notes.append(f"{self.path}: took over the lock of a sweep that ended ({describe(old)})")
+            self.notes.append(
+                f"{self.path}: took over the lock of a sweep that ended ({describe(old)})"
+            )
         mine = {
             "pid": os.getpid(),
             "host": socket.gethostname(),

@@ -24,9 +24,9 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from .. import __version__
-from ..wording import counted
 from ..core.result import RunResult
 from ..errors import CslamError
+from ..wording import counted
 from .grid import PARAMS, Cell, fmt_value
 
 #: result fields whose name is also a parameter, kept under another name
