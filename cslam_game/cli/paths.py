@@ -56,12 +56,12 @@ def _check_names(path: Path, option: str) -> None:
 
 def _name_max(path: Path) -> int:
     """The longest file name the nearest existing folder's file system takes."""
-    for folder in (path, *path.parents):
-        if folder.exists():
-            try:
-                return os.pathconf(folder if folder.is_dir() else folder.parent, "PC_NAME_MAX")
-            except (OSError, ValueError):
-                break
+    for folder in path.absolute().parents:
+        try:
+            if folder.is_dir():
+                return os.pathconf(folder, "PC_NAME_MAX")
+        except (OSError, ValueError):
+            break
     return 255
 
 
