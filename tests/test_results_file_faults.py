@@ -194,16 +194,19 @@ def test_out_with_a_name_too_long_is_one_line(tmp_path, capsys):
     assert code == 2 and err.count("\n") == 1 and "at most 255" in err
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
-def test_out_in_a_read_only_folder_is_one_line(tmp_path, capsys):
+def test_out_in_an_unwritable_place_is_one_line(tmp_path, capsys):
+    """A read-only folder (or, for root, who writes anywhere else, /sys)."""
     folder = tmp_path / "ro"
     folder.mkdir()
     folder.chmod(0o500)
+    place = folder / "out" if not os.access(folder, os.W_OK) else Path("/sys/cslam-out")
     try:
-        code, _, err = run_cli(capsys, *sweep(folder / "out"))
+        code, _, err = run_cli(capsys, *sweep(place))
     finally:
         folder.chmod(0o700)
-    assert code == 2 and err.count("\n") == 1 and "permission denied" in err
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert f"--out {place}: " in err
+    assert "permission denied" in err or "operation not permitted" in err
 
 
 def test_a_map_path_with_a_line_break_is_refused_up_front(tmp_path, capsys):

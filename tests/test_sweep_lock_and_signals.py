@@ -1,0 +1,167 @@
+"""One sweep per folder (a live holder refuses, a dead one's lock is taken over); a killed
+parent takes its workers along; SIGTERM stops a sweep or a run cleanly."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from cslam_game.experiments.lock import LOCK_NAME, FolderLock
+from cslam_game.experiments.store import key_of, read_rows
+from tests.helpers import run_cli
+
+REPO = Path(__file__).resolve().parents[1]
+ENV = {**os.environ, "PYTHONPATH": str(REPO)}
+
+
+def sweep(out, *extra):
+    return ["experiment", "sweep", "--maps", "map1", "--robots", "2", "3", "--runs", "3",
+            "--out", out, "--no-plots", "--quiet", "--executor", "serial", *extra]  # fmt: skip
+
+
+def test_a_folder_held_by_a_live_sweep_is_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time\n"
+         "from cslam_game.experiments.lock import FolderLock\n"
+         "FolderLock(sys.argv[1], 'cslam experiment sweep (the other)').acquire()\n"
+         "print('held', flush=True); time.sleep(60)", str(out)],
+        env=ENV, stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        code, _, err = run_cli(capsys, *sweep(out))
+        assert code == 2 and err.count("\n") == 1
+        assert f"is in use by another sweep (pid {holder.pid} on " in err
+        assert not (out / "results.csv").exists()  # refused before touching anything
+    finally:
+        holder.kill()  # kill -9: its lock file stays, naming a dead process
+        holder.wait(10)
+    assert json.loads((out / LOCK_NAME).read_text())["pid"] == holder.pid
+    code, _, err = run_cli(capsys, *sweep(out))
+    assert code == 0 and f"took over the lock of a sweep that ended (pid {holder.pid}" in err
+    assert len(read_rows(out / "results.csv")) == 6
+    assert not (out / LOCK_NAME).exists()  # released at the end
+
+
+def test_a_lock_file_naming_a_dead_process_is_taken_over(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (out / LOCK_NAME).write_text(json.dumps({"pid": dead.pid, "host": "elsewhere"}))
+    code, _, err = run_cli(capsys, *sweep(out))
+    assert code == 0 and f"took over the lock of a sweep that ended (pid {dead.pid}" in err
+
+
+def test_the_lock_is_exclusive_within_one_process_too(tmp_path):
+    first = FolderLock(tmp_path, "a").acquire()
+    try:
+        second = FolderLock(tmp_path, "b")
+        try:
+            second.acquire()
+        except Exception as err:  # noqa: BLE001 - the type is asserted below
+            assert type(err).__name__ == "CslamError" and f"pid {os.getpid()}" in str(err)
+        else:
+            raise AssertionError("two holders of one folder")
+    finally:
+        first.release()
+    FolderLock(tmp_path, "c").acquire().release()  # free again
+
+
+def children_of(pid: int) -> list[int]:
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    return [int(p) for p in path.read_text().split()] if path.exists() else []
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, IndexError):
+        return False
+    return state != "Z"  # a zombie is dead, only not reaped
+
+
+def start_sweep(out: Path, runs: int = 8):
+    argv = ["experiment", "sweep", "--maps", "maze61", "--robots", "3", "--runs", str(runs),
+            "--out", str(out), "--no-plots", "--quiet", "--jobs", "2"]  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cslam_game.cli", *argv],
+        env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+    )  # fmt: skip
+    results = out / "results.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        if results.exists() and results.read_bytes().count(b"\n") >= 3:  # header + 2 rows
+            break
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.stderr.read()
+    return proc, argv
+
+
+def test_kill_9_of_the_parent_takes_the_workers_and_resume_is_exact(tmp_path, capsys):
+    out = tmp_path / "out"
+    proc, argv = start_sweep(out)
+    workers = children_of(proc.pid)
+    assert len(workers) == 2
+    os.kill(proc.pid, signal.SIGKILL)  # the parent alone, not its process group
+    proc.wait(10)
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and any(alive(w) for w in workers):
+        time.sleep(0.02)
+    assert not any(alive(w) for w in workers), "workers outlived their parent"
+    written = (out / "results.csv").read_bytes()
+    code, _, err = run_cli(capsys, *argv, "--resume")
+    assert code == 0 and "took over the lock" in err
+    rows = read_rows(out / "results.csv")
+    assert sorted(int(r["seed"]) for r in rows) == list(range(8))
+    assert len({key_of(r) for r in rows}) == 8
+    assert (out / "results.csv").read_bytes().startswith(written[: written.rfind(b"\n") + 1])
+
+
+def test_sigterm_stops_a_sweep_cleanly_and_resume_finishes_it(tmp_path, capsys):
+    out = tmp_path / "out"
+    proc, argv = start_sweep(out)
+    workers = children_of(proc.pid)
+    os.killpg(proc.pid, signal.SIGTERM)  # as a shell or a service manager sends it: to all
+    _, err = proc.communicate(timeout=20)
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert "Traceback" not in err.decode() and "BrokenPipeError" not in err.decode()
+    assert "interrupted: finished runs are in" in err.decode()
+    assert not any(alive(w) for w in workers)
+    assert not (out / LOCK_NAME).exists()
+    assert run_cli(capsys, *argv, "--resume")[0] == 0
+    assert sorted(int(r["seed"]) for r in read_rows(out / "results.csv")) == list(range(8))
+
+
+def test_sigterm_to_the_parent_alone_is_clean_too(tmp_path):
+    out = tmp_path / "out"
+    proc, _ = start_sweep(out)
+    workers = children_of(proc.pid)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=20)
+    assert proc.returncode == 128 + signal.SIGTERM and "Traceback" not in err.decode()
+    time.sleep(0.2)
+    assert not any(alive(w) for w in workers)
+
+
+def test_sigterm_to_a_run_prints_the_partial_result(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cslam_game.cli", "run", "--map", "maze121", "--robots", "16",
+         "--json"],
+        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    time.sleep(2.5)  # imports and some steps; the whole run takes far longer
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=20)
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert "Traceback" not in err and err.count("\n") == 1
+    result = json.loads(out)
+    assert not result["explored"] and 0 < result["steps"]
+    assert f"interrupted at step {result['steps']}" in err
