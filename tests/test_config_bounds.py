@@ -12,9 +12,8 @@ import pytest
 
 from cslam_game import SimConfig, simulate
 from cslam_game.config import MAX_SEED, MAX_WS
-from cslam_game.errors import ConfigError
+from cslam_game.errors import ConfigError, CslamError
 from cslam_game.experiments.grid import build_grid
-from cslam_game.errors import CslamError
 from tests.helpers import run_cli
 
 
