@@ -238,3 +238,41 @@ def test_too_many_jobs_are_refused(tmp_path, capsys):
     code, _, err = run_cli(capsys, *sweep(tmp_path / "o", "--jobs", "500"))
     assert code == 2 and err.count("\n") == 1 and f"at most {max_jobs()}" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_disk_full_after_the_runs_is_one_line_and_results_stay_whole(tmp_path, capsys,
+                                                                     monkeypatch):  # fmt: skip
+    from cslam_game.experiments import runner
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(tmp_path / "out/summary.csv"))
+
+    monkeypatch.setattr(runner, "write_summary", full)
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, *sweep(out))
+    assert code == 2 and err.count("\n") == 1 and "no space left on device" in err
+    assert len(read_rows(out / "results.csv")) == 4 and not (out / "experiment.lock").exists()
+    monkeypatch.undo()
+    code, _, err = run_cli(capsys, *sweep(out, "--resume"))
+    assert code == 0 and (out / "summary.csv").exists()
+
+
+def test_output_file_checks_for_the_game(tmp_path):
+    """The helper --screenshot / --record call: one line for each way a path is unusable."""
+    from cslam_game.cli.paths import check_out_file
+    from cslam_game.errors import CslamError
+
+    assert check_out_file(tmp_path / "new" / "shot.png", "--screenshot").name == "shot.png"
+    (tmp_path / "afolder").mkdir()
+    (tmp_path / "afile").write_text("x")
+    cases = [
+        (tmp_path / "afolder", "is a folder, not a file"),
+        (tmp_path / "afile" / "shot.png", "is a file, not a folder"),
+        (tmp_path / ("y" * 300 + ".png"), "this file system allows at most"),
+        (tmp_path / "a\nb.png", "not a usable path"),
+    ]
+    for path, needle in cases:
+        with pytest.raises(CslamError) as info:
+            check_out_file(path, "--screenshot")
+        assert needle in str(info.value) and str(info.value).startswith("--screenshot ")
+        assert "\n" not in str(info.value)

@@ -165,3 +165,23 @@ def test_sigterm_to_a_run_prints_the_partial_result(tmp_path):
     result = json.loads(out)
     assert not result["explored"] and 0 < result["steps"]
     assert f"interrupted at step {result['steps']}" in err
+
+
+def _slow_first(cell, world, seed):
+    if seed == 0:
+        time.sleep(1.5)
+    return {"seed": str(seed)}
+
+
+def test_each_row_comes_back_as_its_run_ends_not_with_a_chunk(monkeypatch):
+    """Run 0 is slow; the other 63 must not wait behind it in a chunk (a kill would
+    lose them all)."""
+    from cslam_game.experiments import executors
+    from cslam_game.experiments.grid import build_grid
+
+    monkeypatch.setattr(executors, "run_one", _slow_first)  # the forked workers inherit it
+    grid = build_grid(["map1"], {}, 64)
+    with executors.ProcessExecutor(grid.cells(), {"map1": None}, jobs=2) as pool:
+        order = [row["seed"] for row in pool.run(grid.tasks())]
+    assert sorted(order, key=int) == [str(s) for s in range(64)]
+    assert order[-1] == "0"  # the 63 fast runs all came back while run 0 was running

@@ -23,7 +23,7 @@ from ..errors import CslamError
 from .executors import check_jobs, default_jobs, make_executor
 from .grid import Grid, build_grid, check_cells, load_worlds
 from .lock import FolderLock
-from .store import ResultStore, key_of, os_problem, run_key
+from .store import ResultStore, key_of, os_problem, replace_file, run_key
 from .summary import summarize, write_summary
 
 ALL_MAPS = ("map1", "map2", "map3", "map4", "map5")
@@ -196,4 +196,4 @@ def _write_meta(path: Path, exp: Experiment) -> None:
         "jobs": exp.jobs,
         "keep_markers": exp.keep_markers,
     }
-    path.write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
+    replace_file(path, (json.dumps(meta, indent=2) + "\n").encode("utf-8"))  # whole or old

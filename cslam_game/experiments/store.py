@@ -200,7 +200,7 @@ class ResultStore:
         if exists and resume:
             self._load()
         else:
-            _replace(self.path, _line(COLUMNS).encode())
+            replace_file(self.path, _line(COLUMNS).encode())
         self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
         self._size = os.fstat(self._fd).st_size
         return self
@@ -211,7 +211,7 @@ class ResultStore:
         partial = lines.pop()  # after the last newline: b"" unless the last write was cut
         if not lines:  # not even a whole header: start again
             self.notes.append(f"{self.path}: dropped a partial header")
-            _replace(self.path, _line(COLUMNS).encode())
+            replace_file(self.path, _line(COLUMNS).encode())
             return
         rewrite = False  # True: what stays is not a prefix of the file (write it anew)
         if lines[0].startswith(BOM):  # an editor's byte order mark: not part of the header
@@ -263,7 +263,7 @@ class ResultStore:
             )
         text = b"".join(line + b"\n" for line in kept)
         if rewrite:
-            _replace(self.path, text)
+            replace_file(self.path, text)
         elif len(text) < len(data):  # only a cut tail to drop: the rest stays as it is
             with open(self.path, "r+b") as f:
                 f.truncate(len(text))
@@ -312,7 +312,7 @@ def _write(fd: int, data: bytes) -> int:
     return os.write(fd, data)
 
 
-def _replace(path: Path, data: bytes) -> None:
+def replace_file(path: Path, data: bytes) -> None:
     """Write ``path`` whole through a temporary file: a kill or a full disk leaves either
     the old file or the new one, never half of it."""
     tmp = path.with_name(f".{path.name}.tmp")
