@@ -185,3 +185,28 @@ def test_each_row_comes_back_as_its_run_ends_not_with_a_chunk(monkeypatch):
         order = [row["seed"] for row in pool.run(grid.tasks())]
     assert sorted(order, key=int) == [str(s) for s in range(64)]
     assert order[-1] == "0"  # the 63 fast runs all came back while run 0 was running
+
+
+def test_a_forked_child_does_not_keep_its_parents_lock(tmp_path, capsys):
+    """A worker that outlives a killed sweep (no death signal) must not hold the folder."""
+    script = (
+        "import os, sys, time\n"
+        "from cslam_game.experiments.lock import FolderLock\n"
+        "FolderLock(sys.argv[1]).acquire()\n"
+        "child = os.fork()\n"
+        "if child == 0:\n"
+        "    time.sleep(30); os._exit(0)\n"
+        "print(child, flush=True); time.sleep(30)\n"
+    )
+    holder = subprocess.Popen([sys.executable, "-c", script, str(tmp_path)], env=ENV,
+                              stdout=subprocess.PIPE, text=True)  # fmt: skip
+    child = int(holder.stdout.readline())
+    try:
+        holder.kill()
+        holder.wait(10)
+        assert alive(child)
+        lock = FolderLock(tmp_path).acquire()  # the child lives, the folder is free
+        assert any("took over" in note for note in lock.notes)
+        lock.release()
+    finally:
+        os.kill(child, signal.SIGKILL)

@@ -21,6 +21,23 @@ from ..errors import CslamError
 
 LOCK_NAME = "experiment.lock"
 
+#: descriptors of the locks this process holds: a forked child (a pool worker) closes its
+#: copies, so the lock lives exactly as long as its sweep, not as long as a dying worker
+_HELD: set[int] = set()
+
+
+def _close_in_child() -> None:
+    for fd in list(_HELD):
+        try:
+            os.close(fd)  # the parent's descriptor keeps the flock
+        except OSError:
+            pass
+    _HELD.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_close_in_child)
+
 
 class FolderLock:
     """``with FolderLock(out, command):`` holds ``out/experiment.lock`` or refuses in one line."""
@@ -63,11 +80,13 @@ class FolderLock:
         os.ftruncate(fd, 0)
         os.pwrite(fd, (json.dumps(mine) + "\n").encode(), 0)
         self._fd = fd
+        _HELD.add(fd)
         return self
 
     def release(self) -> None:
         if self._fd is not None:
             fd, self._fd = self._fd, None
+            _HELD.discard(fd)
             try:
                 self.path.unlink(missing_ok=True)  # still ours: nobody else could take it
             finally:
