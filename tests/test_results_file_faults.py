@@ -123,12 +123,15 @@ def test_a_bad_parameter_in_the_last_row_is_an_interrupted_write(finished, capsy
 
 
 class FullDisk:
-    """A writer whose disk fills after ``room`` bytes: writes what fits, then ENOSPC."""
+    """A writer whose disk fills after ``room`` bytes of results.csv: writes what fits,
+    then ENOSPC."""
 
     def __init__(self, room: int):
         self.room = room
 
     def __call__(self, fd: int, data: bytes) -> int:
+        if "results.csv" not in os.readlink(f"/proc/self/fd/{fd}"):
+            return os.write(fd, data)  # experiment.json: not this disk's
         if self.room <= 0:
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         part = data[: self.room]
