@@ -104,10 +104,17 @@ def _init_worker(cells: Sequence[Cell], worlds: dict[str, WorldMap], parent: int
     global _CELLS, _WORLDS
     _CELLS, _WORLDS = cells, worlds
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    # SIGTERM ends a worker at once and silently (the parent's handler, inherited
-    # by fork, would raise in the worker and print a traceback)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, _leave)
     _die_with_parent(parent)
+
+
+def _leave(signum, frame) -> None:
+    """SIGTERM in a worker (the pool's terminate, or a signal to the whole group): exit
+    quietly, unwinding, so a lock of the pool's queues the worker holds is released (a
+    worker killed outright while waiting for a task keeps the queue's lock, and the
+    parent's ``terminate`` then waits for it forever). Replaces the parent's handler,
+    inherited by fork, which would print a traceback here."""
+    raise SystemExit(128 + signum)
 
 
 def _die_with_parent(parent: int) -> None:
