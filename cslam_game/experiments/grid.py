@@ -117,7 +117,9 @@ def build_grid(maps: Sequence[str], values: Mapping[str, Sequence], runs: int) -
             try:
                 normal = getattr(base.replace(**{name: value}), name)
             except ConfigError as err:
-                raise CslamError(f"{option_of(name)} {fmt_value(value)}: {err}") from None
+                option = option_of(name)
+                given_as = f"{option}{'' if option.endswith('=') else ' '}{fmt_value(value)}"
+                raise CslamError(f"{given_as}: {err}") from None
             if normal not in checked:
                 checked.append(normal)
         swept.append((name, tuple(checked)))
