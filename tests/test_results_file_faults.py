@@ -279,3 +279,19 @@ def test_output_file_checks_for_the_game(tmp_path):
             check_out_file(path, "--screenshot")
         assert needle in str(info.value) and str(info.value).startswith("--screenshot ")
         assert "\n" not in str(info.value)
+
+
+def test_a_process_limit_when_starting_workers_is_one_line(tmp_path, capsys, monkeypatch):
+    from cslam_game.experiments import executors
+
+    class NoForks:
+        def Pool(self, *args, **kwargs):  # noqa: N802 - multiprocessing's name
+            raise BlockingIOError(errno.EAGAIN, os.strerror(errno.EAGAIN))
+
+    monkeypatch.setattr(executors, "_context", NoForks)
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, *sweep(out)[:-2], "--jobs", "2")  # the pool, not serial
+    assert code == 2 and err.count("\n") == 1
+    assert "cannot start 2 worker processes (resource temporarily unavailable" in err.lower()
+    assert not (out / "experiment.lock").exists()
+    assert read_rows(out / "results.csv") == []  # the header alone: --resume starts there
