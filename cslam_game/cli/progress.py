@@ -44,7 +44,9 @@ class RunProgress:
         self._last = now
         if self.bar is None:
             self._start(sim)
+        seconds = int(now - self._t0)
         fields = {
+            "elapsed": f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}",
             "step": sim.step_count,
             "groups": len(sim.groups),
             "merges": len(sim.merges),
@@ -57,7 +59,6 @@ class RunProgress:
             Progress,
             TaskProgressColumn,
             TextColumn,
-            TimeElapsedColumn,
         )
 
         self.bar = Progress(
@@ -66,12 +67,14 @@ class RunProgress:
             BarColumn(),
             TaskProgressColumn(),
             TextColumn("explored, {task.fields[groups]} groups left, {task.fields[merges]} merges"),
-            TimeElapsedColumn(),
+            TextColumn("{task.fields[elapsed]}"),  # since the run began, not the bar
             console=self.console,
             transient=True,  # the summary that follows is what stays on screen
         )
         self.bar.start()
-        self.task = self.bar.add_task(sim.world.name, total=100, step=0, groups=0, merges=0)
+        self.task = self.bar.add_task(
+            sim.world.name, total=100, step=0, groups=0, merges=0, elapsed=""
+        )
         self.shown = True
 
     def stop(self) -> None:

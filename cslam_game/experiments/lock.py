@@ -10,7 +10,6 @@ so a reused pid cannot keep a folder locked.
 
 from __future__ import annotations
 
-import fcntl
 import json
 import os
 import socket
@@ -18,6 +17,11 @@ import time
 from pathlib import Path
 
 from ..errors import CslamError
+
+try:
+    import fcntl
+except ImportError:  # not POSIX (Windows): the lock file is written, but nothing enforces it
+    fcntl = None
 
 LOCK_NAME = "experiment.lock"
 
@@ -52,7 +56,8 @@ class FolderLock:
         while True:
             fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
             try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                if fcntl is not None:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
                 holder = describe(_read(fd))
                 os.close(fd)
