@@ -6,10 +6,13 @@ derived ones (``merge_count``, ``first_merge_step``, ``refused_merges``,
 ``guarded_out``, ``undone_merges``) and
 the package ``version``. A run is identified by its parameter columns.
 
-Each row is one physical line (the JSON fields hold no newline), written and
-flushed as it arrives, so a killed sweep leaves every finished row and at most
-one partial last line. ``--resume`` drops that line (and a last line that does
-not parse), keeps the first copy of any repeated run, and runs the rest. A bad
+Each row is one physical line (the JSON fields hold no newline; map names with
+a line break are refused), written with one unbuffered ``os.write`` as it
+arrives, so a killed sweep leaves every finished row and at most one partial
+last line; a failed write (a full disk) is cut back to the last whole row.
+``--resume`` drops that line (and a last line that does not parse or holds a
+parameter value no run could have), removes repeated runs (keeping the first),
+empty lines and a byte order mark, says what it did, and runs the rest. A bad
 line anywhere else is not what an interruption leaves; it is refused with its
 line number rather than silently lost.
 """
