@@ -197,12 +197,16 @@ def test_a_forked_child_does_not_keep_its_parents_lock(tmp_path, capsys):
         "FolderLock(sys.argv[1]).acquire()\n"
         "child = os.fork()\n"
         "if child == 0:\n"
-        "    time.sleep(30); os._exit(0)\n"
+        "    open(sys.argv[2], 'w').close(); time.sleep(30); os._exit(0)\n"
         "print(child, flush=True); time.sleep(30)\n"
     )
-    holder = subprocess.Popen([sys.executable, "-c", script, str(tmp_path)], env=ENV,
-                              stdout=subprocess.PIPE, text=True)  # fmt: skip
+    ready = tmp_path / "child-ready"
+    holder = subprocess.Popen([sys.executable, "-c", script, str(tmp_path), str(ready)],
+                              env=ENV, stdout=subprocess.PIPE, text=True)  # fmt: skip
     child = int(holder.stdout.readline())
+    deadline = time.monotonic() + 20
+    while not ready.exists() and time.monotonic() < deadline:  # its fork hooks have run
+        time.sleep(0.01)
     try:
         holder.kill()
         holder.wait(10)
