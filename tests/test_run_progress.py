@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 import os
 import signal
+import threading
 
 import numpy as np
 import pytest
@@ -107,3 +108,44 @@ def test_one_signal_waits_for_the_step_a_second_stops_at_once():
             os.kill(os.getpid(), signal.SIGTERM)
         assert stop.exit_code == 143
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+
+
+def _read_all(fd: int) -> None:
+    try:
+        while os.read(fd, 4096):
+            pass
+    except OSError:  # the terminal closed
+        pass
+
+
+def test_on_a_real_terminal_the_bar_appears_and_ctrl_c_prints_the_result():
+    """End to end: stderr on a pseudo-terminal, a long run, Ctrl-C after the bar showed."""
+    import pty
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[1]
+    main_end, term_end = pty.openpty()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cslam_game.cli", "run", "--map", "maze121", "--robots", "50",
+         "--strategy", "coordinated"],
+        env={**os.environ, "PYTHONPATH": str(repo), "COLUMNS": "160"},
+        stdout=subprocess.PIPE, stderr=term_end, text=True,
+    )  # fmt: skip
+    os.close(term_end)
+    seen, deadline = b"", time.monotonic() + 30
+    try:
+        while b"groups left" not in seen and time.monotonic() < deadline:
+            seen += os.read(main_end, 4096)
+        assert b"groups left" in seen and b"step " in seen and b"merges" in seen
+        drain = threading.Thread(target=_read_all, args=(main_end,), daemon=True)
+        drain.start()  # a full terminal buffer must not block the child's last writes
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+        os.close(main_end)
+    assert proc.returncode == 130
+    assert out.startswith("maze121: 6400 free cells, 50 robots") and "interrupted" in out
