@@ -295,3 +295,17 @@ def test_a_process_limit_when_starting_workers_is_one_line(tmp_path, capsys, mon
     assert "cannot start 2 worker processes (resource temporarily unavailable" in err.lower()
     assert not (out / "experiment.lock").exists()
     assert read_rows(out / "results.csv") == []  # the header alone: --resume starts there
+
+
+def test_a_full_disk_while_repairing_leaves_the_file_as_it_was(finished, capsys, monkeypatch):
+    results = finished / "results.csv"
+    lines = lines_of(results)
+    results.write_bytes(b"\n".join([*lines[:-1], lines[1], b""]))  # a repeat: a rewrite
+    before = results.read_bytes()
+    monkeypatch.setattr(store_module, "_write", FullDisk(100))
+    code, _, err = run_cli(capsys, *sweep(finished, "--resume"))
+    assert code == 2 and err.count("\n") == 1 and "no space left on device" in err
+    assert results.read_bytes() == before  # old file whole; no temporary left behind
+    assert sorted(p.name for p in finished.iterdir()) == sorted(
+        ["results.csv", "summary.csv", "report.md", "experiment.json"]
+    )
