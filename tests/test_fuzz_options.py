@@ -130,6 +130,9 @@ SWEEP_OPTIONS = {
         ]
     ),  # fmt: skip
     "--executor": st.sampled_from(["serial", "x"]),
+    "--strategy": st.sampled_from(["thesis", "coordinated", "oracle", "x"]),
+    "--landmarks": st.sampled_from(["thesis", "mask16", ""]),
+    "--scheduler": st.sampled_from(["tcp://127.0.0.1:1", "x"]),  # without dask: refused
 }
 SWEEP_FLAGS = ["--resume", "--overwrite", "--keep-markers"]
 
