@@ -14,10 +14,12 @@ from pathlib import Path
 
 from ..core import landmarks, planning
 from ..errors import CslamError
-from ..experiments.executors import EXECUTORS, default_jobs
+from ..experiments.executors import EXECUTORS, check_jobs, default_jobs, max_jobs
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
 from ..experiments.runner import KINDS, Experiment, grid_for, run_experiment
+from .interrupt import Stop
 from .options import add_heading_and_comm_options
+from .paths import check_out_dir
 
 _KIND_HELP = {
     "robots": "Table 5.1 / Figures 5.2-5.5: steps vs robots (default maps map1-map5, "
@@ -113,7 +115,8 @@ def add_parser(sub) -> None:
         "--jobs",
         type=int,
         default=None,
-        help=f"parallel workers (default: all cores, here {default_jobs()})",
+        help=f"parallel workers, at most 4 per core (default: all cores, here "
+        f"{default_jobs()}; at most {max_jobs()})",
     )
     o.add_argument(
         "--executor",
@@ -166,12 +169,10 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
     if args.resume and args.overwrite:
         raise CslamError("--resume and --overwrite exclude each other")
     grid = grid_for(args.kind, args.maps, _values(args), args.runs)
-    jobs = default_jobs() if args.jobs is None else args.jobs
-    if jobs < 1:
-        raise CslamError(f"--jobs must be at least 1, got {jobs}")
+    jobs = default_jobs() if args.jobs is None else check_jobs(args.jobs)
     if args.scheduler and args.executor != "dask":
         raise CslamError("--scheduler needs --executor dask")
-    out = args.out or Path("results") / args.kind
+    out = check_out_dir(args.out or Path("results") / args.kind)
     return Experiment(
         kind=args.kind,
         grid=grid,
@@ -214,8 +215,10 @@ def main(args: argparse.Namespace) -> int:
     err = Console(stderr=True, quiet=args.quiet)
     out = Console(quiet=args.quiet, width=None if sys.stdout.isatty() else 120)
     progress = _Progress(err, exp)
+    stop = Stop(at_once=True)  # Ctrl-C or SIGTERM: the pool ends, written rows stay
     try:
-        outcome = run_experiment(exp, on_start=progress.start, on_row=progress.advance)
+        with stop:
+            outcome = run_experiment(exp, on_start=progress.start, on_row=progress.advance)
     except KeyboardInterrupt:
         progress.stop()
         print(
@@ -223,7 +226,7 @@ def main(args: argparse.Namespace) -> int:
             "run the same command with --resume to finish",
             file=sys.stderr,
         )
-        return 130
+        return stop.exit_code
     finally:
         progress.stop()
     for note in outcome.notes:  # repairs of results.csv: said even with --quiet
