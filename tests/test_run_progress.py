@@ -101,13 +101,14 @@ def test_quiet_keeps_the_summary_and_the_json(capsys):
 
 
 def test_one_signal_waits_for_the_step_a_second_stops_at_once():
+    before = signal.getsignal(signal.SIGINT)  # SIG_IGN when pytest runs as a background job
     with Stop() as stop:
         os.kill(os.getpid(), signal.SIGINT)
         assert stop.requested and stop.exit_code == 130  # no KeyboardInterrupt yet
         with pytest.raises(KeyboardInterrupt):
             os.kill(os.getpid(), signal.SIGTERM)
         assert stop.exit_code == 143
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) is before  # restored
 
 
 def _read_all(fd: int) -> None:
