@@ -26,7 +26,9 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 
 from cslam_game.config import SimConfig  # noqa: E402
-from cslam_game.ui.app import SPEEDS, App, run_loop  # noqa: E402
+from cslam_game.ui.app import App  # noqa: E402
+from cslam_game.ui.controller import SPEEDS  # noqa: E402
+from cslam_game.ui.modes import run_loop  # noqa: E402
 
 SCENES = (
     ("maze121, 16 robots", SimConfig(map="maze121", robots=16, seed=0), 30),

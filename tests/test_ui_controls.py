@@ -7,7 +7,8 @@ import pytest
 from golden import scenes
 
 from cslam_game.ui import controls
-from cslam_game.ui.app import SPEEDS, START_SPEED, App
+from cslam_game.ui.app import App
+from cslam_game.ui.controller import SPEEDS, START_SPEED
 
 
 def key(k: int) -> pygame.event.Event:

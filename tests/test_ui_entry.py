@@ -10,7 +10,7 @@ from pathlib import Path
 import pygame
 import pytest
 
-from cslam_game.ui import app as app_module
+from cslam_game.ui import modes as app_module
 from cslam_game.ui.app import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -159,7 +159,8 @@ def test_console_script_runs_when_installed(tmp_path):
 
 def test_window_loop_plays_in_a_thread_and_quits_on_close():
     from cslam_game.config import SimConfig
-    from cslam_game.ui.app import QUIET_FRAMES, App, run_loop
+    from cslam_game.ui.app import App
+    from cslam_game.ui.modes import QUIET_FRAMES, run_loop
 
     app = App(SimConfig(map="map1"), (800, 500), threaded=True)
     try:

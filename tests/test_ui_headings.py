@@ -16,8 +16,8 @@ from cslam_game.core.landmarks import true_landmarks
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.rotation import turn_grid, turn_index, turned_map
 from cslam_game.ui import palette
-from cslam_game.ui.app import frame_note
 from cslam_game.ui.layout import map_box
+from cslam_game.ui.panels_view import frame_note
 from cslam_game.ui.snapshot import MapView
 from cslam_game.ui.stats import best_percent
 

@@ -199,23 +199,20 @@ def test_a_window_off_the_true_map_is_not_drawn_in_the_margin():
     """A wrong merge can place its window off the true map: it is cut at the map's edge."""
     from types import SimpleNamespace
 
-    from cslam_game.ui.app import Flash
-
     app = App(scenes.window_config(), (900, 600), resizable=False)
     try:
         area = app.layout.true_map
         rect, tile = app.true_map_geometry()
 
         def true_map(flashes) -> np.ndarray:
-            app.flashes = flashes
             surface = pygame.Surface(app.screen.get_size())
-            app._draw_true_map(surface, area, app.snapshot)
+            app.true_view.draw(surface, area, app.snapshot, flashes)
             return pixels(surface)
 
         wrong = SimpleNamespace(
             record=SimpleNamespace(correct=False), true_windows=lambda ws: [(-3, 0)]
         )
-        clean, drawn = true_map([]), true_map([Flash(wrong, app.now + 10)])
+        clean, drawn = true_map([]), true_map([wrong])
         # the window spans rows -3 .. ws - 4: above the map, then its first rows
         margin = (slice(rect.y - 2 * tile, rect.y), slice(rect.x, rect.x + 3 * tile))
         inside = (slice(rect.y, rect.y + tile), slice(rect.x, rect.x + 3 * tile))

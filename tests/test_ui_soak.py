@@ -8,8 +8,9 @@ import pygame_gui
 
 from cslam_game.config import SimConfig
 from cslam_game.core import landmarks, planning
-from cslam_game.ui import app as app_module
-from cslam_game.ui.app import SPEEDS, App
+from cslam_game.ui import controller as app_module
+from cslam_game.ui.app import App
+from cslam_game.ui.controller import SPEEDS
 from cslam_game.ui.panel import RANDOM
 
 FRAMES = 2400

@@ -91,7 +91,7 @@ def headless_app(config: SimConfig, size=WINDOW_SIZE):
 
 def render_window(steps: int = WINDOW_STEPS):
     """The whole window after ``steps`` steps of ``window_config()``, drawn headless."""
-    from cslam_game.ui.app import RECORD_DT
+    from cslam_game.ui.modes import RECORD_DT
 
     app = headless_app(window_config())
     app.update(0.0)

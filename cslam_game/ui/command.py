@@ -1,0 +1,130 @@
+"""``cslam-game``'s command line: the simulation options of ``cslam run`` plus the window's.
+
+Every bad value is refused before a run starts (one line, exit 2); then
+``modes`` opens the window or runs headless.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from ..errors import CslamError
+from . import controls, layout, modes
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from ..cli.options import add_sim_options
+
+    parser = argparse.ArgumentParser(
+        prog="cslam-game",
+        description="Watch robots explore a grid world and merge their maps (C-SLAM). "
+        "Opens a window; with --headless renders to files instead.",
+        epilog="Keys in the window: "
+        + "; ".join(f"{b.label}: {b.meaning}" for b in controls.BINDINGS),
+    )
+    add_sim_options(parser)
+    g = parser.add_argument_group("window and output")
+    g.add_argument(
+        "--size",
+        type=_size,
+        default=(1280, 800),
+        metavar="WxH",
+        help="window size (default 1280x800)",
+    )
+    g.add_argument(
+        "--headless", action="store_true", help="no window: step and write --screenshot / --record"
+    )
+    g.add_argument(
+        "--steps", type=int, default=None, help="headless: steps to run (default: to the end)"
+    )
+    g.add_argument(
+        "--screenshot", metavar="PNG", help="headless: save the window after the steps as PNG"
+    )
+    g.add_argument(
+        "--record", metavar="GIF", help="headless: save an animated GIF, one frame per step"
+    )
+    g.add_argument(
+        "--frame-ms", type=int, default=200, help="GIF frame duration in ms, >= 10 (default 200)"
+    )
+    g.add_argument(
+        "--fps", type=int, default=60, help="window frame rate cap, 0 = none (default 60)"
+    )
+    return parser
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not WIDTHxHEIGHT, e.g. 1280x800") from None
+    if w < layout.MIN_WINDOW[0] or h < layout.MIN_WINDOW[1]:
+        raise argparse.ArgumentTypeError(
+            f"window must be at least {layout.MIN_WINDOW[0]}x{layout.MIN_WINDOW[1]}"
+        )
+    return w, h
+
+
+#: image formats pygame writes, by file suffix
+PNG_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga")
+
+
+def check_window_options(args: argparse.Namespace) -> None:
+    """Refuse bad output options before a run, not after it (nothing lost)."""
+    if args.steps is not None and args.steps < 0:
+        raise CslamError(f"--steps must be 0 or more, got {args.steps}")
+    if args.frame_ms < 10:  # GIF frame times are whole hundredths of a second
+        raise CslamError(f"--frame-ms must be at least 10, got {args.frame_ms}")
+    if args.fps < 0:
+        raise CslamError(f"--fps must be 0 (no cap) or more, got {args.fps}")
+    for option, path, suffixes in (
+        ("--screenshot", args.screenshot, PNG_SUFFIXES),
+        ("--record", args.record, (".gif",)),
+    ):
+        if path is not None:
+            check_output_file(option, Path(path), suffixes)
+
+
+def check_output_file(option: str, path: Path, suffixes: tuple[str, ...]) -> None:
+    if path.is_dir():
+        raise CslamError(f"{option} {path}: is a directory; give a file name")
+    if path.suffix.lower() not in suffixes:
+        raise CslamError(f"{option} {path}: the file name must end in {' or '.join(suffixes)}")
+    if not path.parent.is_dir():
+        raise CslamError(f"{option} {path}: folder {path.parent} does not exist")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``cslam-game``: exit 0 on success, 2 on bad input (message, no traceback)."""
+    import pygame
+
+    args = build_parser().parse_args(argv)
+    headless = args.headless or bool(args.screenshot or args.record)
+    if headless:
+        os.environ["SDL_VIDEODRIVER"] = "dummy"
+        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    try:
+        from ..cli.options import config_from_args
+
+        config = config_from_args(args)
+        config.load_world()
+        check_window_options(args)
+        if headless:
+            return modes.run_headless(
+                config, args.size, args.steps, args.screenshot, args.record, args.frame_ms
+            )
+        return modes.run_window(config, args.size, args.fps)
+    except CslamError as err:
+        print(f"cslam-game: error: {err}", file=sys.stderr)
+        return 2
+    except pygame.error as err:
+        print(f"cslam-game: error: cannot open a window ({err}); try --headless", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

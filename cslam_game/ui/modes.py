@@ -1,0 +1,102 @@
+"""How the game runs: an interactive window, or headless frames saved as PNG / GIF.
+
+Both use the same ``App`` and the same drawing; only who steps (a worker
+thread or the caller) and where the frames go differ.
+"""
+
+from __future__ import annotations
+
+import pygame
+
+from ..config import SimConfig
+from ..errors import CslamError
+
+#: after this many frames without input only the live regions are sent to the display
+QUIET_FRAMES = 30
+RECORD_DT = 0.25  #: seconds of game time per recorded step (how long highlights last in a GIF)
+
+
+def run_window(config: SimConfig, size: tuple[int, int], fps_cap: int = 60) -> int:
+    """The interactive window; returns when the user quits."""
+    from .app import App
+
+    app = App(config, size, threaded=True)
+    try:
+        run_loop(app, fps_cap)
+    finally:
+        app.close()
+        pygame.quit()
+    return 0
+
+
+def run_loop(app, fps_cap: int, seconds: float | None = None, on_frame=None) -> int:
+    """Events, update, draw, flip until quit (or ``seconds`` pass); returns frames drawn."""
+    clock = pygame.time.Clock()
+    frames, elapsed, quiet = 0, 0.0, 0
+    while app.running and (seconds is None or elapsed < seconds):
+        dt = clock.tick(fps_cap) / 1000.0
+        elapsed += dt
+        events = pygame.event.get()
+        for event in events:
+            app.handle_event(event)
+        quiet = 0 if events else quiet + 1
+        app.fps = clock.get_fps()
+        app.update(min(dt, 0.25))
+        app.draw()
+        if quiet < QUIET_FRAMES or app.overlays_shown():
+            pygame.display.flip()  # widgets may be animating: send the whole window
+        else:
+            pygame.display.update(app.live_rects())
+        frames += 1
+        if on_frame is not None:
+            on_frame(app)
+    return frames
+
+
+def run_headless(
+    config: SimConfig,
+    size: tuple[int, int],
+    steps: int | None,
+    screenshot: str | None,
+    record: str | None,
+    frame_ms: int = 200,
+) -> int:
+    """Step without a window, drawing every frame as the window would; save a PNG and/or a GIF."""
+    from .app import App
+    from .record import GifRecorder
+
+    app = App(config, size, resizable=False)
+    app.autoplay, app.paused = False, False
+    recorder = GifRecorder(record, frame_ms) if record else None
+    try:
+        app.update(0.0)
+        if recorder:
+            recorder.add(app.draw())
+        while not app.snapshot.finished and (steps is None or app.snapshot.step < steps):
+            app.runner.request(1)
+            app.update(RECORD_DT)
+            if recorder:
+                recorder.add(app.draw())
+        app.draw()
+        if screenshot:
+            save_png(app.screen, screenshot)
+            print(f"wrote {screenshot} (step {app.snapshot.step}, {app.state_word()})")
+        if recorder:
+            recorder.save()
+            print(f"wrote {record} ({len(recorder.frames)} frames)")
+        if not screenshot and not record:
+            print(
+                f"step {app.snapshot.step}, {app.state_word()}; "
+                "nothing saved (use --screenshot or --record)"
+            )
+    finally:
+        app.close()
+        pygame.quit()
+    return 0
+
+
+def save_png(surface: pygame.Surface, path: str) -> None:
+    try:
+        pygame.image.save(surface, path)
+    except (pygame.error, OSError) as err:
+        raise CslamError(f"cannot write {path}: {err}") from None

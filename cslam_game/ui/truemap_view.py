@@ -1,0 +1,81 @@
+"""Drawing the true map: trails, starts, comm links, matched windows, targets, robots.
+
+Only draws what a snapshot (and the merges highlighted now) says; owns its
+painter cache, nothing else.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+
+import pygame
+
+from . import hud, layout, palette, render
+from .snapshot import MergeEvent, Snapshot
+
+
+def inside(cell: tuple[int, int], shape: tuple[int, int]) -> bool:
+    """Whether an array cell lies in a grid of ``shape`` (marks outside would spill over)."""
+    return 0 <= cell[0] < shape[0] and 0 <= cell[1] < shape[1]
+
+
+def geometry(area: pygame.Rect, shape: tuple[int, int]) -> tuple[pygame.Rect, int]:
+    """Where the true map's picture sits in ``area`` and its tile size."""
+    rows, cols = shape
+    tile = layout.fit_tile(area.size, (rows, cols))
+    rect = pygame.Rect(0, 0, cols * tile, rows * tile)
+    rect.center = area.center
+    return rect, tile
+
+
+class TrueMapView:
+    def __init__(self, tiles: render.TileCache, text: hud.Text):
+        self.painter = render.TrueMapPainter(tiles)
+        self.text = text
+
+    def draw(
+        self,
+        target: pygame.Surface,
+        area: pygame.Rect,
+        shot: Snapshot,
+        flashes: Sequence[MergeEvent],
+    ) -> None:
+        """Trails, starts, links, matched windows, targets, then robots on top of all.
+
+        Matched windows are clipped to the map's picture (a wrong merge's window may lie
+        off the true map); the rest to the map's area (a disc may be wider than its tile).
+        """
+        rect, tile = geometry(area, shot.world.shape)
+        picture = self.painter.paint(shot.world, shot.robots, tile, shot.generation)
+        target.blit(picture, rect)
+        at, clip = rect.topleft, target.get_clip()
+        target.set_clip(rect.clip(clip))
+        for event in flashes:
+            colour = palette.MATCH_OK if event.record.correct else palette.MATCH_WRONG
+            for top_left in event.true_windows(shot.ws):
+                render.draw_window(target, top_left, shot.ws, tile, colour, at)
+        target.set_clip(area.clip(clip))
+        for robot in shot.robots:
+            render.draw_start(target, robot.start, tile, palette.robot_colour(robot.index), at)
+        for i, j in shot.links:
+            render.draw_link(target, shot.robots[i].pos, shot.robots[j].pos, tile, at)
+        for robot in shot.robots:
+            cell = robot.true_target()
+            if cell is not None and inside(cell, shot.world.shape):
+                render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
+        for robot in shot.robots:
+            colour = palette.robot_colour(robot.index)
+            render.draw_robot(target, robot.pos, tile, colour, robot.true_heading, at)
+        self._draw_shared_cells(target, shot, tile, at)
+        target.set_clip(clip)
+
+    def _draw_shared_cells(self, target: pygame.Surface, shot: Snapshot, tile: int, at) -> None:
+        """How many robots stand on a cell they share (only the last one drawn shows)."""
+        count = Counter(robot.pos for robot in shot.robots)
+        for (row, col), k in count.items():
+            if k > 1:
+                label = self.text.render(str(k), hud.SMALL)
+                box = label.get_rect(bottomleft=(at[0] + (col + 1) * tile, at[1] + row * tile + 2))
+                target.fill(palette.OUTLINE, box.inflate(4, 0))
+                target.blit(label, box)
