@@ -63,12 +63,49 @@ def bench(config: SimConfig, size: tuple[int, int], seconds: float) -> tuple[flo
     return frames / elapsed, steps["done"], steps["restarts"]
 
 
+def bench_back(size: tuple[int, int], steps: int, backs: int) -> None:
+    """Time of one step back (Left: look-up, update, full redraw) after ``steps`` steps on
+    maze121 with 16 robots; the target is 100 ms. Also the history's bytes."""
+    config = SimConfig(map="maze121", robots=16, seed=0)
+    app = App(config, size, resizable=False)
+    app.autoplay = False
+    try:
+        t0 = time.perf_counter()
+        while app.snapshot.step < steps and not app.snapshot.finished:
+            app.runner.request(1)
+            app.update(0.05)
+        forward_s = time.perf_counter() - t0
+        app.draw()
+        times = []
+        for _ in range(backs):
+            t = time.perf_counter()
+            app.step_back()
+            app.update(0.05)
+            app.draw()
+            times.append(time.perf_counter() - t)
+        times.sort()
+        print(
+            f"maze121 16 robots, {app.head_step} steps ({forward_s / app.head_step * 1e3:.1f} ms a "
+            f"step forward with drawing skipped): one step back median "
+            f"{times[len(times) // 2] * 1e3:.1f} ms, worst {times[-1] * 1e3:.1f} ms "
+            f"(target 100); history {app.history.bytes / 2**20:.1f} MiB of map copies"
+        )
+    finally:
+        app.close()
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description="frames per second of cslam-game")
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--size", default="1280x800")
+    parser.add_argument(
+        "--back", type=int, metavar="STEPS", help="time stepping back after STEPS steps instead"
+    )
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
+    if args.back:
+        bench_back(size, args.back, 200)
+        return 0
     print(f"video driver: {os.environ.get('SDL_VIDEODRIVER', 'default')}, window {args.size}")
     worst = 0
     for name, config, target in SCENES:

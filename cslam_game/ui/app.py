@@ -48,6 +48,7 @@ class App(Controller):
         self.true_view = TrueMapView(self.tiles, self.text)
         self.panels_view = PanelsView(self.tiles, self.text)
         self.help = False
+        self.log_rect = pygame.Rect(0, 0, 0, 0)
         self.last_screenshot: Path | None = None
         self.screenshot_dir = Path(".")
         super().__init__(config, threaded=threaded)
@@ -65,10 +66,6 @@ class App(Controller):
     def painters(self) -> dict:
         return self.panels_view.painters
 
-    def shown_flashes(self) -> list:
-        """The merges whose matched windows are highlighted in this picture."""
-        return [f.event for f in self.flashes]
-
     # -- drawing --------------------------------------------------------------------
 
     def draw(self, target: pygame.Surface | None = None) -> pygame.Surface:
@@ -77,14 +74,16 @@ class App(Controller):
         target.fill(palette.BACKGROUND)
         lay = layout.compute(target.get_size())
         shot, flashes = self.snapshot, self.shown_flashes()
-        self.true_view.draw(target, lay.true_map, shot, flashes)
+        self.true_view.draw(target, lay.true_map, shot, flashes, self.history.lengths)
         self.panels_view.draw(target, lay.panels, shot, flashes)
         side = lay.sidebar.inflate(-2 * layout.GAP, 0)
         legend = pygame.Rect(side.x, self.panel.bottom, side.width, 0)
         below = hud.draw_legend(target, legend, self.text, len(shot.robots))
         log_rect = pygame.Rect(side.x, below + 6, side.width, lay.status.y - below - 12)
-        hud.draw_log(target, log_rect, self.text, self.log.lines)
+        self.log_rect = log_rect
+        hud.draw_log(target, log_rect, self.text, self.log.upto(shot.step), self.log.scroll)
         hud.draw_status(target, lay.status, self.text, self.status())
+        hud.draw_timeline(target, layout.timeline_rect(lay.status), self.timeline())
         self.manager.draw_ui(target)
         if self.banner:
             hud.draw_banner(
@@ -140,6 +139,14 @@ class App(Controller):
             ap=shot.ap,
             title=f"{shot.world.name} · {len(shot.robots)} robots · WS {shot.ws} · "
             f"AP {shot.ap:g} · seed {self.config.seed}",
+        )
+
+    def timeline(self) -> hud.Timeline:
+        return hud.Timeline(
+            shown=self.snapshot.step,
+            head=self.head_step,
+            events=list(self.history.events),
+            pause_at_merge=self.pause_at_merge,
         )
 
     # -- geometry (for clicks and tests) ----------------------------------------------
@@ -245,8 +252,18 @@ class App(Controller):
             self.screen = surface
         self.manager.set_window_resolution(self.screen.get_size())
 
+    def wheel(self, pos: tuple[int, int], lines: int) -> None:
+        """The mouse wheel over the log scrolls it (up: older lines)."""
+        if self.log_rect.collidepoint(pos):
+            self.log.scroll_by(lines)
+
     def click(self, pos: tuple[int, int]) -> None:
-        """Paused at step 0, a click on a free cell of the true map moves the next robot there."""
+        """A click on the timeline jumps there; paused at step 0, a click on a free cell of
+        the true map moves the next robot there."""
+        strip = layout.timeline_rect(self.layout.status)
+        if strip.collidepoint(pos):
+            self.jump_to(hud.timeline_step(strip, self.head_step, pos[0]))
+            return
         rect, tile = self.true_map_geometry()
         if not rect.collidepoint(pos) or not self.show_hint:
             return

@@ -18,11 +18,15 @@ from .gamelog import GameLog
 from .runner import UNLIMITED, SyncRunner, ThreadRunner
 from .snapshot import MergeEvent, Snapshot
 from .stats import MatchStats, ThreadedStats
+from .timeline import MERGE, History
 
 #: steps per second; None: as fast as it can
 SPEEDS: tuple[int | None, ...] = (1, 2, 5, 10, 20, 50, 100, 200, 500, None)
 START_SPEED = 3  #: 10 steps per second
-FLASH_S = 2.5  #: how long a merge's matched windows stay highlighted
+FLASH_S = 2.5  #: how long a merge's matched windows stay highlighted while running
+#: a still picture highlights the merges of this many steps up to the shown one, so the
+#: picture of a step is the same reached forward or backward (DECISIONS, time travel)
+FLASH_STEPS = 10
 BANNER_S = 6.0
 FRAME_BUDGET_S = 0.012  #: stepping time per frame when stepping in the caller
 #: the status bar's best-match percentages are refreshed at most this often (they are costly)
@@ -60,10 +64,15 @@ class Controller:
         self.flashes: list[Flash] = []
         self.log = GameLog()
         self.place_next = 0
+        #: the step shown when looking at the past; None: the newest step (the run's head)
+        self.cursor: int | None = None
+        self.pause_at_merge = False  #: M: pause at every merge
+        self._stop_at_event = False  #: ]: running on to the next event
         self._credit = 0.0
         self._stats_at = -1.0
         self._finished_logged = False
         self._undone_logged = 0  #: entries of the snapshot's ``undone`` already in the log
+        self._seen_events = 0  #: history events already looked at for M and ]
         self.snapshot: Snapshot = self.runner.poll()
         self._log_start()
 
@@ -76,12 +85,17 @@ class Controller:
         budget = (
             FRAME_BUDGET_S if self.speed is None or isinstance(self.runner, ThreadRunner) else None
         )
-        self.snapshot = self.runner.poll(budget if self.autoplay else None)
-        for event in self.runner.take_events():
+        head = self.runner.poll(budget if self.autoplay else None)
+        events = self.runner.take_events()
+        for event in events:
             self._on_merge(event)
+        self.snapshot = head
         self._log_undone()
-        if self.snapshot.finished and not self._finished_logged:
+        if head.finished and not self._finished_logged:
             self._on_finished()
+        self._pause_at_events(events, head)
+        if self.cursor is not None:
+            self.snapshot = self.history.at(self.cursor)
         if not self.autoplay or self.now - self._stats_at >= STATS_PERIOD_S:
             self._stats_at = self.now
             self.stats.refresh(self.snapshot, None if not self.autoplay else 0.004)
@@ -92,17 +106,68 @@ class Controller:
     def _ask_for_steps(self, dt: float) -> None:
         if not self.autoplay:
             return
-        if self.paused or self.snapshot.finished:
+        if self.paused or (self.cursor is None and self.snapshot.finished):
             self._credit = 0.0
             return  # a single step asked for by Right / S stays pending
         if self.speed is None:
-            self.runner.request(UNLIMITED)
+            if self.cursor is not None:
+                self._replay(self.history.head)
+            else:
+                self.runner.request(UNLIMITED)
             return
         self._credit = min(self._credit + self.speed * dt, max(1.0, self.speed / 4))
         whole = int(self._credit)
-        if whole and not self.runner.busy:
+        if whole and self.cursor is not None:
+            self._credit -= whole
+            self._replay(self.cursor + whole)
+        elif whole and not self.runner.busy:
             self.runner.request(whole)
             self._credit -= whole
+
+    def _replay(self, step: int) -> None:
+        """Running while looking at the past: move through the recorded steps (the same run),
+        stopping at a merge if asked; at the head the run goes on live."""
+        if self.pause_at_merge or self._stop_at_event:
+            event = self.history.event_after(self.cursor)
+            kinds = None if self._stop_at_event else (MERGE,)
+            while event is not None and kinds is not None and event.kind not in kinds:
+                event = self.history.event_after(event.step)
+            if event is not None and event.step <= step:
+                self._show_step(event.step)
+                self._halt()
+                return
+        self._show_step(step)
+
+    def _pause_at_events(self, events: list[MergeEvent], head: Snapshot) -> None:
+        """M (pause at every merge) and ] (run to the next event): stop on the event's step.
+
+        The worker may have gone a step or two further before it heard; the picture goes
+        back to the event's step, which the history holds.
+        """
+        if self.cursor is not None or not (self.pause_at_merge or self._stop_at_event):
+            return
+        before = self._seen_events
+        self._seen_events = len(self.history.events)
+        new = self.history.events[before:]
+        if not self._stop_at_event:
+            new = [e for e in new if e.kind == MERGE]
+        if new and not self.paused:
+            self._halt()
+            if new[0].step < head.step:
+                self.cursor = new[0].step
+
+    def _halt(self) -> None:
+        self._stop_at_event = False
+        if not self.paused:
+            self.toggle_pause()
+
+    @property
+    def history(self) -> History:
+        return self.runner.history
+
+    @property
+    def head_step(self) -> int:
+        return self.history.head
 
     @property
     def speed(self) -> int | None:
@@ -111,33 +176,49 @@ class Controller:
     def state_word(self) -> str:
         if self.snapshot.finished:
             return "finished"
+        if self.cursor is not None:
+            return "replay" if not self.paused else "past"
         return "paused" if self.paused else "running"
+
+    def shown_flashes(self) -> list[MergeEvent]:
+        """The merges whose matched windows this picture highlights, oldest first.
+
+        A still picture (paused, or looking at the past) shows the merges of the last
+        FLASH_STEPS steps: a function of the step alone. While running, a merge also
+        stays for FLASH_S seconds, so it can be seen at full speed.
+        """
+        step = self.snapshot.step
+        events = self.history.merges_between(step - FLASH_STEPS + 1, step)
+        if self.cursor is None and not self.paused:
+            shown = {id(e) for e in events}
+            events += [f.event for f in self.flashes if id(f.event) not in shown]
+        return events
 
     # -- what happened ------------------------------------------------------------------
 
     def _on_merge(self, event: MergeEvent) -> None:
         self.flashes.append(Flash(event, self.now + FLASH_S))
-        self.log.add(*gamelog.merge_line(event.record))
+        self.log.add(*gamelog.merge_line(event.record), step=event.record.step)
 
     def _log_undone(self) -> None:
         """One line per merge the guard undid since the last look, in the "wrong" colour."""
         shot = self.snapshot
         for index, step in shot.undone[self._undone_logged :]:
-            self.log.add(*gamelog.undone_line(shot.merges[index], step))
+            self.log.add(*gamelog.undone_line(shot.merges[index], step), step=step)
         self._undone_logged = len(shot.undone)
 
     def _on_finished(self) -> None:
         self._finished_logged = True
         shot = self.snapshot
         if shot.explored:
-            self.add_log(f"finished: explored in {shot.step} steps", palette.FINISHED)
+            line, colour = f"finished: explored in {shot.step} steps", palette.FINISHED
         else:
-            self.add_log(
-                f"stopped at the step cap ({shot.step}): not explored", palette.MATCH_WRONG
-            )
+            line = f"stopped at the step cap ({shot.step}): not explored"
+            colour = palette.MATCH_WRONG
+        self.log.add(line, colour, step=shot.step)
 
     def add_log(self, line: str, colour=palette.TEXT) -> None:
-        self.log.add(line, colour)
+        self.log.add(line, colour, step=self.snapshot.step)
 
     def _log_start(self) -> None:
         """Log the run's settings, once for a series of restarts at step 0 (placing robots)."""
@@ -156,10 +237,72 @@ class Controller:
         self.paused = not self.paused
         if self.paused:
             self.runner.request(0)  # stop at once, even at full speed in the worker
+        else:
+            self._seen_events = len(self.history.events)
 
     def step_once(self) -> None:
-        if self.paused and not self.snapshot.finished:
+        """One step forward: through the recorded past, then live."""
+        if not self.paused:
+            return
+        if self.cursor is not None:
+            self._show_step(self.cursor + 1)
+        elif not self.snapshot.finished:
             self.runner.request(1)
+
+    # -- time travel ------------------------------------------------------------------
+
+    def _show_step(self, step: int) -> None:
+        """Look at ``step`` (clamped to the recorded steps); the head means live again."""
+        step = max(0, step)
+        self.cursor = None if step >= self.head_step else step
+        self.snapshot = self.history.at(step) if self.cursor is not None else self.runner.poll()
+        self.flashes = [f for f in self.flashes if f.event.record.step <= self.snapshot.step]
+
+    def _pause_for_travel(self) -> None:
+        if not self.paused:
+            self.toggle_pause()
+        self._stop_at_event = False
+
+    def step_back(self) -> None:
+        """Left / B: back one step (pauses)."""
+        self._pause_for_travel()
+        self._show_step(self.snapshot.step - 1)
+
+    def to_start(self) -> None:
+        """Home: back to step 0 (pauses)."""
+        self._pause_for_travel()
+        self._show_step(0)
+
+    def jump_to(self, step: int) -> None:
+        """A click on the timeline: show that step (pauses)."""
+        self._pause_for_travel()
+        self._show_step(step)
+
+    def previous_event(self) -> None:
+        """[: the step of the newest merge, refusal or undo before the shown step."""
+        self._pause_for_travel()
+        event = self.history.event_before(self.snapshot.step)
+        self._show_step(event.step if event is not None else 0)
+
+    def next_event(self) -> None:
+        """]: the next recorded event; past the last one, run on until the next happens."""
+        event = self.history.event_after(self.snapshot.step)
+        if event is not None:
+            self._pause_for_travel()
+            self._show_step(event.step)
+        elif not self.snapshot.finished or self.cursor is not None:
+            self._show_step(self.head_step)
+            self._stop_at_event = True
+            self._seen_events = len(self.history.events)
+            if self.paused:
+                self.paused = False
+
+    def toggle_merge_pause(self) -> None:
+        """M: pause at every merge (in the recorded past too)."""
+        self.pause_at_merge = not self.pause_at_merge
+        self._seen_events = len(self.history.events)
+        word = "on" if self.pause_at_merge else "off"
+        self.show_banner(f"pause at every merge: {word}", error=False)
 
     def restart(self, config: SimConfig | None = None) -> bool:
         """Start the run again (with ``config`` if given); an error leaves the current run."""
@@ -170,10 +313,14 @@ class Controller:
             self.show_banner(str(err))
             return False
         self.config = config
+        self.log.new_run(divider=self.head_step > 0)
         self.runner.restart(sim)
         self.stats.reset()
         self.snapshot = self.runner.poll()
         self.flashes.clear()
+        self.cursor = None
+        self._stop_at_event = False
+        self._seen_events = 0
         self._credit = 0.0
         self._finished_logged = False
         self._undone_logged = 0

@@ -17,6 +17,12 @@ class Commands(Protocol):
 
     def toggle_pause(self) -> None: ...
     def step_once(self) -> None: ...
+    def step_back(self) -> None: ...
+    def to_start(self) -> None: ...
+    def previous_event(self) -> None: ...
+    def next_event(self) -> None: ...
+    def toggle_merge_pause(self) -> None: ...
+    def wheel(self, pos: tuple[int, int], lines: int) -> None: ...
     def restart(self) -> None: ...
     def new_starts(self) -> None: ...
     def faster(self) -> None: ...
@@ -40,6 +46,13 @@ class Binding:
 BINDINGS: tuple[Binding, ...] = (
     Binding((pygame.K_SPACE,), "Space", "pause / resume", "toggle_pause"),
     Binding((pygame.K_RIGHT, pygame.K_s), "Right, S", "one step (while paused)", "step_once"),
+    Binding((pygame.K_LEFT, pygame.K_b), "Left, B", "one step back (pauses)", "step_back"),
+    Binding((pygame.K_HOME,), "Home", "back to step 0", "to_start"),
+    Binding(
+        (pygame.K_LEFTBRACKET,), "[", "previous event (merge, refusal, undo)", "previous_event"
+    ),
+    Binding((pygame.K_RIGHTBRACKET,), "]", "next event (runs on to it)", "next_event"),
+    Binding((pygame.K_m,), "M", "pause at every merge: on / off", "toggle_merge_pause"),
     Binding((pygame.K_r,), "R", "restart the run", "restart"),
     Binding((pygame.K_n,), "N", "new start cells (next seed)", "new_starts"),
     Binding((pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS), "+", "faster", "faster"),
@@ -54,6 +67,8 @@ _BY_KEY = {key: b.command for b in BINDINGS for key in b.keys}
 #: what the mouse does, for the help overlay
 MOUSE_HELP = (
     ("click map", "place the next robot (paused, step 0)"),
+    ("click timeline", "show that step (the strip under the status bar)"),
+    ("wheel on log", "scroll the log"),
     ("Apply", "restart with the settings on the left"),
 )
 
@@ -75,6 +90,9 @@ def handle_event(app: Commands, event: pygame.event.Event) -> bool:
         if command is None or app.typing():
             return False
         getattr(app, command)()
+        return True
+    if event.type == pygame.MOUSEWHEEL:
+        app.wheel(pygame.mouse.get_pos(), event.y)
         return True
     if event.type == pygame.MOUSEBUTTONDOWN and event.button == 1:
         app.click(event.pos)

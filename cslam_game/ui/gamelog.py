@@ -20,32 +20,46 @@ Colour = tuple[int, int, int]
 
 @dataclass
 class GameLog:
-    """The newest ``LOG_LINES`` lines with their colours; ``scroll`` lines up from the end."""
+    """The newest ``LOG_LINES`` lines with their colours and steps.
+
+    A line of the current run carries the step it tells of: looking at the past
+    shows only the lines up to the shown step, so the log reads as it did then.
+    ``scroll`` counts lines up from the newest shown (the mouse wheel).
+    """
 
     lines: list[tuple[str, Colour]] = field(default_factory=list)
+    steps: list[int | None] = field(default_factory=list)  #: None: an earlier run's line
     scroll: int = 0
 
-    def add(self, line: str, colour: Colour = palette.TEXT) -> None:
+    def add(self, line: str, colour: Colour = palette.TEXT, step: int | None = None) -> None:
         self.lines.append((line, colour))
-        del self.lines[:-LOG_LINES]
+        self.steps.append(step)
+        del self.lines[:-LOG_LINES], self.steps[:-LOG_LINES]
         if self.scroll:
             self.scroll = min(self.scroll + 1, len(self.lines) - 1)
 
-    def divider(self) -> None:
-        """A visible break between two runs (never two in a row)."""
-        if self.lines and self.lines[-1][0] != DIVIDER:
+    def new_run(self, divider: bool) -> None:
+        """The lines so far belong to an ended run; ``divider``: draw a line under them."""
+        self.steps = [None] * len(self.lines)
+        if divider and self.lines and self.lines[-1][0] != DIVIDER:
             self.add(DIVIDER, palette.TEXT_DIM)
+        self.scroll = 0
 
     def scroll_by(self, lines: int) -> None:
         """Positive: back toward older lines; the view never leaves the log."""
         self.scroll = max(0, min(self.scroll + lines, max(len(self.lines) - 1, 0)))
 
-    def visible(self, fit: int) -> list[tuple[str, Colour]]:
-        """The ``fit`` lines to show, ending ``scroll`` lines above the newest."""
+    def upto(self, step: int) -> list[tuple[str, Colour]]:
+        """The lines as they stood when ``step`` was the newest step."""
+        return [line for line, at in zip(self.lines, self.steps) if at is None or at <= step]
+
+    def visible(self, step: int, fit: int) -> list[tuple[str, Colour]]:
+        """The ``fit`` lines to show at ``step``, ending ``scroll`` lines above the newest."""
         if fit <= 0:
             return []
-        end = len(self.lines) - self.scroll
-        return self.lines[max(0, end - fit) : end]
+        lines = self.upto(step)
+        end = max(len(lines) - self.scroll, min(fit, len(lines)))
+        return lines[max(0, end - fit) : end]
 
     # list-like reading, as tests and older code use ``app.log``
     def __len__(self) -> int:

@@ -178,13 +178,19 @@ def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: i
 
 
 def draw_log(
-    target: pygame.Surface, rect: pygame.Rect, text: Text, lines: list[tuple[str, tuple]]
+    target: pygame.Surface,
+    rect: pygame.Rect,
+    text: Text,
+    lines: list[tuple[str, tuple]],
+    scroll: int = 0,
 ) -> None:
-    """The newest lines that fit, oldest at the top."""
-    text.draw(target, "log", (rect.x, rect.y), SMALL, palette.TEXT_DIM)
+    """The newest lines that fit (``scroll`` lines further up), oldest at the top."""
     fit = max(0, (rect.height - 16) // 15)
+    end = max(len(lines) - scroll, min(fit, len(lines)))
+    title = "log" if end == len(lines) else f"log (scrolled {len(lines) - end} up)"
+    text.draw(target, title, (rect.x, rect.y), SMALL, palette.TEXT_DIM)
     y = rect.y + 16
-    for line, colour in lines[-fit:] if fit else []:
+    for line, colour in lines[max(0, end - fit) : end] if fit else []:
         text.draw(target, text.clipped(line, SMALL, rect.width), (rect.x, y), SMALL, colour)
         y += 15
 
@@ -235,3 +241,43 @@ def draw_hint(
         target.blit(s, (box.centerx - s.get_width() // 2, y))
         y += 22
     return box
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """What the timeline strip shows: the recorded steps, the events, the shown step."""
+
+    shown: int
+    head: int
+    events: list  #: ``timeline.Event``s, oldest first
+    pause_at_merge: bool = False
+
+
+def timeline_x(rect: pygame.Rect, head: int, step: int) -> int:
+    return rect.x + round((rect.width - 1) * step / max(head, 1))
+
+
+def timeline_step(rect: pygame.Rect, head: int, x: int) -> int:
+    """The step under ``x`` on the strip (the inverse of ``timeline_x``)."""
+    frac = (x - rect.x) / max(rect.width - 1, 1)
+    return max(0, min(head, round(frac * max(head, 0))))
+
+
+def draw_timeline(target: pygame.Surface, rect: pygame.Rect, t: Timeline) -> None:
+    """Steps 0 to the newest left to right: event ticks, the shown step as a bright bar."""
+    from .timeline import MERGE, UNDO
+
+    target.fill(palette.BACKGROUND, rect)
+    pygame.draw.rect(target, palette.TEXT_DIM, rect, 1)
+    for event in t.events:
+        x = timeline_x(rect, t.head, event.step)
+        if event.kind == MERGE:
+            colour = palette.MATCH_OK if event.correct else palette.MATCH_WRONG
+        elif event.kind == UNDO:
+            colour = palette.MATCH_WRONG
+        else:
+            colour = palette.REFUSED
+        top = rect.y + (1 if event.kind == MERGE else rect.height // 2)
+        target.fill(colour, pygame.Rect(x, top, 2, rect.bottom - 1 - top))
+    x = timeline_x(rect, t.head, t.shown)
+    target.fill(palette.PAUSED, pygame.Rect(x - 1, rect.y - 2, 3, rect.height + 4))

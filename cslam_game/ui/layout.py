@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import pygame
 
 SIDEBAR_W = 250
-STATUS_H = 46
+STATUS_H = 60
+TIMELINE_H = 10  #: the timeline strip at the foot of the status bar
 GAP = 8
 LABEL_H = 18  #: a panel's title line
 MAX_TILE = 40
@@ -92,3 +93,8 @@ def fit_tile(box: tuple[int, int], shape: tuple[int, int], max_tile: int = MAX_T
 def map_box(cell: pygame.Rect) -> pygame.Rect:
     """The part of a panel cell below its title line, where the map is drawn."""
     return pygame.Rect(cell.x, cell.y + LABEL_H, cell.width, max(cell.height - LABEL_H, 1))
+
+
+def timeline_rect(status: pygame.Rect) -> pygame.Rect:
+    """The clickable timeline strip along the foot of the status bar."""
+    return pygame.Rect(status.x + 10, status.bottom - TIMELINE_H - 4, status.width - 20, TIMELINE_H)

@@ -28,6 +28,12 @@ MATCH_OK: Colour = (255, 255, 255)  #: matched window of a correct merge
 MATCH_WRONG: Colour = (255, 59, 48)  #: matched window of a wrong merge
 #: a thin line between two robots that can talk (limited communication only)
 COMM_LINK: Colour = (40, 44, 120)
+#: conflicting cells of a refused merge (drawn with an X, so not taken for a robot)
+REFUSED: Colour = (255, 0, 128)
+#: the match inspector: window cells that agree, disagree, or tell nothing (unknown on a side)
+AGREE: Colour = (0, 200, 83)
+DISAGREE: Colour = (255, 59, 48)
+UNINFORMATIVE: Colour = (90, 96, 108)
 OUTLINE: Colour = (0, 0, 0)  #: thin outline that keeps marks visible on any tile
 
 RUNNING: Colour = (76, 217, 100)

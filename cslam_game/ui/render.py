@@ -109,42 +109,88 @@ class MapPainter:
 
 
 class TrueMapPainter:
-    """The true map with every robot's trail; new trail pieces are added, old ones kept."""
+    """The true map with every robot's trail, drawn step by step in the order they were made.
+
+    Trails are drawn in step order (``lengths(step)`` gives each robot's trail length at
+    a step), so the picture of a step does not depend on how many steps each frame
+    covered; going back restores the nearest saved picture at or before the step and
+    draws forward from there, so the past looks exactly as it did.
+    """
+
+    #: a copy of the picture is kept every this many steps (for going back)
+    CHECK_EVERY = 64
+    CHECK_BYTES = 48 * 2**20  #: the saved pictures' budget; the oldest go first
 
     def __init__(self, tiles: TileCache):
         self.tiles = tiles
         self.surface: pygame.Surface | None = None
         self._key: tuple | None = None
-        self._drawn: dict[int, int] = {}
+        self._step = 0
+        self._lengths: tuple[int, ...] = ()
+        self._saved: dict[int, tuple[pygame.Surface, tuple[int, ...]]] = {}
+        self._base_surface: pygame.Surface | None = None
 
     def paint(
-        self, world: WorldMap, robots: tuple[RobotView, ...], tile: int, generation: int
+        self,
+        world: WorldMap,
+        robots: tuple[RobotView, ...],
+        tile: int,
+        generation: int,
+        step: int | None = None,
+        lengths=None,
     ) -> pygame.Surface:
+        """The picture at ``step``; without ``lengths`` (no history) up to the trails now."""
         key = (id(world), tile, generation, len(robots))
         if key != self._key:
-            self.surface = self._base(world, tile)
-            self._key, self._drawn = key, {}
-        for robot in robots:
-            self._trail(robot, tile)
+            self._base_surface = self._base(world, tile)
+            self._key, self._saved = key, {}
+            self._restore(-1)
+        if lengths is None or step is None:
+            self._draw_step(robots, tuple(r.trail_len for r in robots), tile)
+            return self.surface
+        if step < self._step:
+            self._restore(step)
+        for s in range(self._step + 1, step + 1):
+            self._draw_step(robots, lengths(s), tile)
+            self._step = s
+            if s % self.CHECK_EVERY == 0:
+                self._save(s)
         return self.surface
+
+    def _restore(self, step: int) -> None:
+        saved = [s for s in self._saved if s <= step]
+        if saved:
+            at = max(saved)
+            surface, self._lengths = self._saved[at]
+            self.surface, self._step = surface.copy(), at
+        else:
+            self.surface, self._step, self._lengths = self._base_surface.copy(), 0, ()
+
+    def _save(self, step: int) -> None:
+        self._saved[step] = (self.surface.copy(), self._lengths)
+        size = self.surface.get_width() * self.surface.get_height() * 4
+        while len(self._saved) * size > self.CHECK_BYTES and len(self._saved) > 1:
+            del self._saved[min(self._saved)]
 
     def _base(self, world: WorldMap, tile: int) -> pygame.Surface:
         codes = np.where(world.free, 0, -1).astype(np.int8)
         base = paint_grid(codes, tile, _FlatTrueTiles())
         return base
 
-    def _trail(self, robot: RobotView, tile: int) -> None:
-        done = self._drawn.get(robot.index, 0)
-        n = robot.trail_len
-        if n - done < 1:
-            return
-        path = robot.trail[max(done - 1, 0) : n]
+    def _draw_step(self, robots: tuple[RobotView, ...], lengths: tuple[int, ...], tile) -> None:
+        """The trail pieces from the lengths drawn so far to ``lengths``, robot by robot."""
         width = trail_width(tile)
-        colour = palette.robot_colour(robot.index)
-        points = [cell_centre(cell, tile) for cell in path]
-        if len(points) >= 2:
-            pygame.draw.lines(self.surface, colour, False, points, width)
-        self._drawn[robot.index] = n
+        done_all = self._lengths or (0,) * len(robots)
+        for robot, done, n in zip(robots, done_all, lengths):
+            if n - done < 1:
+                continue
+            path = robot.trail[max(done - 1, 0) : n]
+            points = [cell_centre(cell, tile) for cell in path]
+            if len(points) >= 2:
+                pygame.draw.lines(
+                    self.surface, palette.robot_colour(robot.index), False, points, width
+                )
+        self._lengths = tuple(lengths)
 
 
 class _FlatTrueTiles(TileCache):

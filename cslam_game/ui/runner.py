@@ -14,6 +14,7 @@ import time
 
 from ..core.simulation import Simulation
 from .snapshot import MergeEvent, Snapshot, Snapshotter
+from .timeline import History
 
 #: ``request(UNLIMITED)``: step as fast as possible until told otherwise
 UNLIMITED = -1
@@ -35,6 +36,8 @@ class SyncRunner:
         self._generation += 1
         self._shots = Snapshotter(sim, self._generation)
         self.snapshot: Snapshot = self._shots.take()
+        self.history = History()  #: every step's snapshot, for stepping back
+        self.history.add(self.snapshot)
         self._pending = 0
         self._events.clear()
 
@@ -62,6 +65,7 @@ class SyncRunner:
         deadline = None if budget_s is None else time.perf_counter() + budget_s
         while self._pending != 0 and not self.sim.finished:
             self.snapshot = self._shots.step()
+            self.history.add(self.snapshot)
             self._events.extend(self.snapshot.events)
             if self._pending > 0:
                 self._pending -= 1
@@ -134,6 +138,7 @@ class ThreadRunner(SyncRunner):
                 if shots is not self._shots:
                     continue  # restarted while stepping: drop the old run's state
                 self.snapshot = shot
+                self.history.add(shot)
                 self._events.extend(shot.events)
                 if self._pending > 0:
                     self._pending -= 1

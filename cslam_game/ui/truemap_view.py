@@ -40,14 +40,19 @@ class TrueMapView:
         area: pygame.Rect,
         shot: Snapshot,
         flashes: Sequence[MergeEvent],
+        lengths=None,
     ) -> None:
         """Trails, starts, links, matched windows, targets, then robots on top of all.
 
         Matched windows are clipped to the map's picture (a wrong merge's window may lie
         off the true map); the rest to the map's area (a disc may be wider than its tile).
+        ``lengths(step)``: the robots' trail lengths at a step (the history), so trails are
+        drawn in step order and going back shows the past exactly.
         """
         rect, tile = geometry(area, shot.world.shape)
-        picture = self.painter.paint(shot.world, shot.robots, tile, shot.generation)
+        picture = self.painter.paint(
+            shot.world, shot.robots, tile, shot.generation, shot.step, lengths
+        )
         target.blit(picture, rect)
         at, clip = rect.topleft, target.get_clip()
         target.set_clip(rect.clip(clip))
