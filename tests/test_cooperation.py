@@ -125,8 +125,8 @@ def test_own_maps_are_the_truth_and_group_maps_their_union():
         assert int(np.count_nonzero(group.map.grid == YELLOW)) == group.map.yellow
 
 
-def test_json_has_guard_fields_only_with_the_guard():
+def test_json_has_guarded_out_only_with_the_guard_and_undone_merges_always():
     plain = simulate(SimConfig(map="map1", robots=2)).to_dict()
     guarded = simulate(SimConfig(map="map1", robots=2, merge_guard=True)).to_dict()
-    assert "guarded_out" not in plain and "undone_merges" not in plain
+    assert "guarded_out" not in plain and plain["undone_merges"] == 0
     assert {"guarded_out", "undone_merges"} <= set(guarded)

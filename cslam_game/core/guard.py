@@ -39,6 +39,9 @@ class Verdict:
     window_a: tuple[int, int] = (0, 0)
     window_b: tuple[int, int] = (0, 0)
     refused: int = 0
+    #: the best candidate (the thesis's choice) when it was refused: (offset, agreeing cells
+    #: of its window pair, window A, window B, reason)
+    first_refused: tuple | None = None
 
 
 def choose(
@@ -54,17 +57,21 @@ def choose(
     agree, conflicts = overlap_evidence(a.grid, b.grid)
     clean = np.where(conflicts == 0, agree, -1).ravel()
     top2 = np.argsort(clean)[-2:]  # the two best conflict-free translations
-    refused = 0
+    refused, first = 0, None
     for row in candidates(pairs):
         offset = (int(row[0] - row[2]), int(row[1] - row[3]))
         shift = (offset[0] + a.origin[0] - b.origin[0], offset[1] + a.origin[1] - b.origin[1])
         at = (shift[0] % agree.shape[0]) * agree.shape[1] + shift[1] % agree.shape[1]
         rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
-        if clean[at] >= max(min_overlap * ws * ws, 1) and rival < AMBIGUITY * clean[at]:
-            window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
-            return Verdict(offset, int(row[4]), window_a, window_b, refused)
+        window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
+        thin = clean[at] < max(min_overlap * ws * ws, 1)
+        if not thin and rival < AMBIGUITY * clean[at]:
+            return Verdict(offset, int(row[4]), window_a, window_b, refused, first)
+        if first is None:
+            reason = "conflict" if clean[at] < 0 else "thin" if thin else "ambiguous"
+            first = (offset, int(row[4]), window_a, window_b, reason)
         refused += 1
-    return Verdict(None, refused=refused)
+    return Verdict(None, refused=refused, first_refused=first)
 
 
 def candidates(pairs: np.ndarray) -> np.ndarray:

@@ -8,21 +8,40 @@ first check only the overlap, on two array slices, with the same rule
 
 from __future__ import annotations
 
+import numpy as np
+
 from .local_map import LocalMap
 from .merging import conflicts
 
 
 def overlap_conflicts(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> bool:
     """Does B, laid on A at ``offset`` (B's frame x is A's x + offset), contradict A?"""
+    mask, _ = overlap_conflict_mask(a, b, offset)
+    return bool(mask.any())
+
+
+def conflict_cells(a: LocalMap, b: LocalMap, offset: tuple[int, int], limit: int):
+    """(number of conflicting overlap cells, the first ``limit`` of them row-major in A's frame).
+
+    What a refused merge reports (issue 11): the same rule and overlap as ``overlap_conflicts``.
+    """
+    mask, (top, left) = overlap_conflict_mask(a, b, offset)
+    rows, cols = np.nonzero(mask)
+    cells = tuple((int(r) + top, int(c) + left) for r, c in zip(rows[:limit], cols[:limit]))
+    return int(rows.size), cells
+
+
+def overlap_conflict_mask(a: LocalMap, b: LocalMap, offset: tuple[int, int]):
+    """The conflict mask of the overlap and the frame cell (in A) of its top-left corner."""
     at, al, ab, ar = a.frame_bounds()
     bt, bl, bb, br = b.frame_bounds()
     top, left = max(at, bt + offset[0]), max(al, bl + offset[1])
     bottom, right = min(ab, bb + offset[0]), min(ar, br + offset[1])
     if top >= bottom or left >= right:
-        return False
+        return np.zeros((0, 0), dtype=bool), (0, 0)
     sub_a = a.grid[top - at : bottom - at, left - al : right - al]
     sub_b = b.grid[
         top - offset[0] - bt : bottom - offset[0] - bt,
         left - offset[1] - bl : right - offset[1] - bl,
     ]
-    return bool(conflicts(sub_a, sub_b).any())
+    return conflicts(sub_a, sub_b), (top, left)

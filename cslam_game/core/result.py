@@ -35,6 +35,46 @@ class MergeRecord:
         return out
 
 
+#: conflicting cells kept per refusal record (the count is always exact); see DECISIONS
+MAX_REFUSAL_CELLS = 64
+
+
+@dataclass(frozen=True)
+class RefusalRecord:
+    """One distinct alignment that was refused a merge, recorded the step it was first refused.
+
+    Robots are numbered from 1, like ``MergeRecord``. ``cells`` are the conflicting overlap
+    cells in A's frame, at most ``MAX_REFUSAL_CELLS`` of them (``conflicts`` counts them all).
+    ``reason``: ``"conflict"`` (the thesis's check, §4.2.7), or the merge guard's reason for
+    refusing a conflict-free best match (``"ambiguous"``, ``"thin"``), then ``conflicts`` is 0.
+    """
+
+    step: int
+    robots: tuple[int, int]
+    members: tuple[tuple[int, ...], tuple[int, ...]]
+    percent: float
+    offset: tuple[int, int]
+    rotation: int | None
+    conflicts: int
+    cells: tuple[tuple[int, int], ...]
+    window_a: tuple[int, int]
+    window_b: tuple[int, int]
+    reason: str = "conflict"
+
+    def to_dict(self) -> dict:
+        out = {
+            "step": self.step,
+            "robots": list(self.robots),
+            "percent": self.percent,
+            "offset": list(self.offset),
+            "rotation": self.rotation,
+            "conflicts": self.conflicts,
+        }
+        if self.reason != "conflict":
+            out["reason"] = self.reason
+        return out
+
+
 @dataclass(frozen=True)
 class RunResult:
     steps: int
@@ -62,6 +102,12 @@ class RunResult:
     guarded_out: int = 0
     #: merges undone after the robots' own observations contradicted them
     undone_merges: int = 0
+    #: one record per distinct refused alignment, in the order first refused
+    refusals: tuple[RefusalRecord, ...] = field(default=(), compare=False)
+    #: the run ended as stalled: no map gained knowledge, no robot reached a new true cell
+    stalled: bool = False
+    #: (merge index, step) of every undone merge, in the order undone
+    undone: tuple[tuple[int, int], ...] = ()
 
     JSON_KEYS = (
         "steps", "explored", "all_merged", "robots", "ws", "ap", "seed", "map", "free_cells",
@@ -74,9 +120,16 @@ class RunResult:
         out = {key: getattr(self, key) for key in self.JSON_KEYS}
         out["merges"] = [m.to_dict() for m in self.merges]
         out["starts"] = [list(s) for s in self.starts]
+        out["refused_merges"] = self.refused_merges
+        out["refusals"] = [r.to_dict() for r in self.refusals]
+        out["undone_merges"] = self.undone_merges
+        out["stalled"] = self.stalled
         if self.merge_guard:
             out["guarded_out"] = self.guarded_out
-            out["undone_merges"] = self.undone_merges
+        undone_at = dict(self.undone)
+        for index, merge in enumerate(out["merges"]):
+            if index in undone_at:
+                merge["undone_at"] = undone_at[index]
         return out
 
     def behaviour(self) -> dict:

@@ -27,9 +27,9 @@ from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
-from .overlap import overlap_conflicts
+from .overlap import conflict_cells, overlap_conflicts
 from .planning import Route, plan_thesis_target
-from .result import MergeRecord, RunResult
+from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turned_map
 from .sensing import sense
 from .turn_matching import TurnMatch, TurnMatcher
@@ -93,6 +93,12 @@ class Simulation:
         self.explored = False
         self.merges: list[MergeRecord] = []
         self.refused_merges = 0
+        #: one record per distinct refused alignment (groups' members, turn, offset), in the
+        #: step it was first refused; the game logs the new ones by comparing lengths
+        self.refusals: list[RefusalRecord] = []
+        self._refusal_keys: set[tuple] = set()
+        #: the run ended as stalled (see ``_check_end``)
+        self.stalled = False
         self.inconsistencies = 0
         self.match_s = 0.0
         self.elapsed_s = 0.0
@@ -264,6 +270,10 @@ class Simulation:
         pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
         verdict = choose(ga.map, gb.map, self.config.ws, pairs, self.config.guard_overlap)
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
+        if verdict.first_refused is not None:
+            offset, agree, window_a, window_b, reason = verdict.first_refused
+            self.refused_merges += reason == "conflict"
+            self.record_refusal(ga, gb, gb.map, offset, agree, window_a, window_b, 0, reason)
         if verdict.offset is None:
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
@@ -333,6 +343,7 @@ class Simulation:
         if joined is None:
             self.refused_merges += 1
             self._refused[refusal] = self.inconsistencies
+            self.record_refusal(ga, gb, b_map, offset, agree, window_a, window_b, turn)
             return False
         true_offset, true_turn = self.true_alignment(ga, gb)
         self.merges.append(
@@ -369,6 +380,43 @@ class Simulation:
             ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1)
         self.groups.remove(gb)
         return True
+
+    def record_refusal(
+        self,
+        ga: Group,
+        gb: Group,
+        b_map: LocalMap,
+        offset: tuple[int, int],
+        agree: int,
+        window_a: tuple[int, int],
+        window_b: tuple[int, int],
+        turn: int,
+        reason: str = "conflict",
+    ) -> None:
+        """Record a refused alignment the first time it is refused (issue 11).
+
+        ``b_map``: B's map turned by ``turn``; the conflicting cells are counted on it.
+        """
+        key = (tuple(ga.members), tuple(gb.members), turn, offset)
+        if key in self._refusal_keys:
+            return
+        self._refusal_keys.add(key)
+        count, cells = conflict_cells(ga.map, b_map, offset, MAX_REFUSAL_CELLS)
+        self.refusals.append(
+            RefusalRecord(
+                step=self.step_count,
+                robots=(ga.key + 1, gb.key + 1),
+                members=(tuple(m + 1 for m in ga.members), tuple(m + 1 for m in gb.members)),
+                percent=100.0 * agree / self.config.ws**2,
+                offset=offset,
+                rotation=turn if len(self.turns) > 1 else None,
+                conflicts=count,
+                cells=cells,
+                window_a=window_a,
+                window_b=window_b,
+                reason=reason,
+            )
+        )
 
     def true_alignment(self, ga: Group, gb: Group) -> tuple[tuple[int, int], int]:
         """Truth (simulator only): the offset and turn that carry B's frame onto A's.
@@ -418,6 +466,9 @@ class Simulation:
             merge_guard=self.guard,
             guarded_out=self.guarded_out,
             undone_merges=len(self.undone),
+            refusals=tuple(self.refusals),
+            stalled=self.stalled,
+            undone=tuple(self.undone),
         )
 
     def map_accuracy(self, group: Group) -> float:
