@@ -121,7 +121,7 @@ def test_result_json_keys():
         "steps", "explored", "all_merged", "robots", "ws", "ap", "seed", "map", "free_cells",
         "lower_bound", "merges", "wrong_merges", "inconsistencies", "map_accuracy",
         "elapsed_s", "match_s", "starts", "refused_merges", "refusals", "undone_merges",
-        "stalled",
+        "stalled", "all_merged_step", "final_groups",
     ]  # fmt: skip
     assert set(d["merges"][0]) == {"step", "robots", "percent", "offset", "correct"}
     assert d["starts"] == [[1, 1], [5, 9]] and d["free_cells"] == SMALL.free_cells

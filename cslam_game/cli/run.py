@@ -8,7 +8,7 @@ import sys
 
 from ..core.result import RunResult
 from ..core.simulation import Simulation
-from ..wording import counted
+from ..wording import counted, group_name, pair_name
 from .options import add_sim_options, config_from_args
 
 
@@ -39,27 +39,59 @@ def main(args: argparse.Namespace) -> int:
     return 0
 
 
+#: refused alignments listed in the text output (all are in ``--json``)
+SHOWN_REFUSALS = 10
+
+
 def summary(r: RunResult) -> str:
     """A few lines a person reads at a glance."""
-    ended = (
-        f"explored in {r.steps} steps"
-        if r.explored
-        else f"NOT explored: stopped at the cap, {r.steps} steps"
-    )
-    merged = "yes" if r.all_merged else "no"
+    if r.explored:
+        ended = f"explored in {r.steps} steps"
+    elif r.stalled:
+        ended = f"STALLED at step {r.steps}: no map gained knowledge, no robot reached a new cell"
+    else:
+        ended = f"NOT explored: stopped at the cap, {r.steps} steps"
     lines = [
         f"{r.map}: {counted(r.free_cells, 'free cell')}, {counted(r.robots, 'robot')}, "
         f"WS {r.ws}, AP {r.ap:g}, seed {r.seed}",
-        f"{ended} (lower bound {r.lower_bound}); all robots merged: {merged}",
-        f"merges: {len(r.merges)}, wrong: {r.wrong_merges}; map accuracy {r.map_accuracy:.3f}; "
+        f"{ended} (lower bound {r.lower_bound})",
+        success(r),
+        f"merges: {len(r.merges)}, wrong: {r.wrong_merges}, undone: {r.undone_merges}; "
+        f"refused: {r.refused_merges} "
+        f"({counted(len(r.refusals), 'distinct alignment')}); "
         f"inconsistencies: {r.inconsistencies}",
     ]
-    for m in r.merges:
+    undone_at = dict(r.undone)
+    for index, m in enumerate(r.merges):
         mark = "correct" if m.correct else "WRONG"
+        if index in undone_at:
+            mark += f", undone at step {undone_at[index]}"
         turned = f", B turned {90 * m.rotation} deg" if m.rotation is not None else ""
         lines.append(
-            f"  step {m.step:4d}: robots {m.robots[0]} + {m.robots[1]} at {m.percent:.0f}%, "
+            f"  step {m.step:4d}: {pair_name(*m.members)} merged at {m.percent:.0f}%, "
             f"offset {m.offset[0]:+d},{m.offset[1]:+d}{turned} ({mark})"
         )
+    for f in r.refusals[:SHOWN_REFUSALS]:
+        turned = f", B turned {90 * f.rotation} deg" if f.rotation is not None else ""
+        why = (
+            f"{counted(f.conflicts, 'conflicting cell')}"
+            if f.reason == "conflict"
+            else f"the guard: {f.reason}"
+        )
+        lines.append(
+            f"  step {f.step:4d}: {pair_name(*f.members)} refused at {f.percent:.0f}%, "
+            f"offset {f.offset[0]:+d},{f.offset[1]:+d}{turned} ({why})"
+        )
+    if len(r.refusals) > SHOWN_REFUSALS:
+        lines.append(f"  ... {len(r.refusals) - SHOWN_REFUSALS} more refusals (see --json)")
     lines.append(f"time {r.elapsed_s * 1000:.1f} ms (matching {r.match_s * 1000:.1f} ms)")
     return "\n".join(lines)
+
+
+def success(r: RunResult) -> str:
+    """The thesis's success (every robot merged into one map), the final map's accuracy."""
+    accuracy = f"final map accuracy {r.map_accuracy:.3f}"
+    if r.all_merged_step is not None:
+        return f"success: every robot merged into one map at step {r.all_merged_step}; {accuracy}"
+    groups = " + ".join(group_name(g) for g in r.final_groups)
+    return f"no success: the robots ended in {len(r.final_groups)} maps ({groups}); {accuracy}"

@@ -108,6 +108,10 @@ class RunResult:
     stalled: bool = False
     #: (merge index, step) of every undone merge, in the order undone
     undone: tuple[tuple[int, int], ...] = ()
+    #: the thesis's success: the step from which every robot shared one map (None: never)
+    all_merged_step: int | None = None
+    #: every group's robots at the end, numbered from 1, by lowest robot
+    final_groups: tuple[tuple[int, ...], ...] = ()
 
     JSON_KEYS = (
         "steps", "explored", "all_merged", "robots", "ws", "ap", "seed", "map", "free_cells",
@@ -124,6 +128,8 @@ class RunResult:
         out["refusals"] = [r.to_dict() for r in self.refusals]
         out["undone_merges"] = self.undone_merges
         out["stalled"] = self.stalled
+        out["all_merged_step"] = self.all_merged_step
+        out["final_groups"] = [list(g) for g in self.final_groups]
         if self.merge_guard:
             out["guarded_out"] = self.guarded_out
         undone_at = dict(self.undone)

@@ -75,6 +75,7 @@ class Simulation:
         self.rng = np.random.default_rng(config.seed)
         starts = choose_starts(self.world, config, self.rng)
         self.robots = [Robot(i, s, s, trail=[s]) for i, s in enumerate(starts)]
+        self._progress = True  #: a robot reached a new true cell this step (step 0: all did)
         if config.strategy == "oracle":  # relative poses known: one shared map from step 0
             self.groups = [Group([r.index for r in self.robots], LocalMap.initial())]
             for robot in self.robots:
@@ -99,6 +100,12 @@ class Simulation:
         self._refusal_keys: set[tuple] = set()
         #: the run ended as stalled (see ``_check_end``)
         self.stalled = False
+        #: stall rule: true cells any robot has stood on, each live map's best knowledge so far
+        #: (uid -> (version, known + landmark cells)), and steps since either last grew
+        self._visited = np.zeros(self.world.shape, dtype=bool)
+        self._knowledge: dict[int, tuple[int, int]] = {}
+        self.quiet_steps = 0
+        self.stall_after = free
         self.inconsistencies = 0
         self.match_s = 0.0
         self.elapsed_s = 0.0
@@ -176,6 +183,8 @@ class Simulation:
         if not self.world.is_free(*target):
             return
         robot.pos = target
+        if not self._visited[target]:
+            self._visited[target] = self._progress = True
         robot.frame_pos = (robot.frame_pos[0] + dr, robot.frame_pos[1] + dc)
         robot.own_pos = (robot.own_pos[0] + dr, robot.own_pos[1] + dc)
         robot.heading = move
@@ -432,8 +441,37 @@ class Simulation:
     def _check_end(self) -> None:
         if any(g.map.yellow == 0 for g in self.groups):
             self.finished, self.explored = True, True
+        elif self._stalled_now():
+            self.finished = self.stalled = True
         elif self.step_count >= self.max_steps:
             self.finished = True
+
+    def _stalled_now(self) -> bool:
+        """No map gained knowledge and no robot reached a new true cell for ``stall_after``
+        steps (the world's free cells; why that is long enough: DECISIONS, "Stalled runs").
+
+        Knowledge of a map: its known cells plus its landmark cells. Correct maps only gain
+        it; a wrong map's overwrites can trade it back and forth forever, so a map gains only
+        when it exceeds its own best so far. A map new from a merge or undo starts at its own.
+        """
+        if self.step_count == 0:
+            for start in (r.start for r in self.robots):
+                self._visited[start] = True
+        progress, self._progress = self._progress, False
+        seen = {}
+        for group in self.groups:
+            local = group.map
+            known = self._knowledge.get(local.uid)
+            if known is not None and known[0] == local.version:
+                seen[local.uid] = known
+                continue
+            score = local.known_cells() + int(np.count_nonzero(local.grid >= 0))
+            if known is not None and score > known[1]:
+                progress = True
+            seen[local.uid] = (local.version, max(score, known[1]) if known else score)
+        self._knowledge = seen
+        self.quiet_steps = 0 if progress else self.quiet_steps + 1
+        return self.quiet_steps >= self.stall_after
 
     def finishing_group(self) -> Group:
         """The first group whose map has no yellow field; robot 1's group at the cap."""
@@ -469,7 +507,17 @@ class Simulation:
             refusals=tuple(self.refusals),
             stalled=self.stalled,
             undone=tuple(self.undone),
+            all_merged_step=self.all_merged_step(),
+            final_groups=tuple(tuple(m + 1 for m in g.members) for g in self.groups),
         )
+
+    def all_merged_step(self) -> int | None:
+        """The step of the merge that left one group for good (0: one group from the start)."""
+        if len(self.groups) != 1:
+            return None
+        undone = {index for index, _ in self.undone}
+        kept = [m.step for i, m in enumerate(self.merges) if i not in undone]
+        return max(kept, default=0)
 
     def map_accuracy(self, group: Group) -> float:
         """Share of the map's known cells that agree with the truth, placed by the key's start."""
