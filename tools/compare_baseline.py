@@ -58,7 +58,6 @@ def main(argv: list[str]) -> int:
         base = [json.loads(line) for line in open(argv[2])]
         bad = [(o["config"], o, b) for o, b in zip(ours, base) if o["state"] != b["state"]]
         stalled = sum(o["stalled"] for o in ours)
-        saved = sum(b.get("base_steps", 0) - o["state"]["steps"] for o, b in zip(ours, base))
         print(f"{len(ours)} runs, {len(bad)} differ; {stalled} ended stalled")
         for config, o, b in bad[:10]:
             print("DIFF", config, o["state"], b["state"])
