@@ -130,10 +130,6 @@ def _check_comm(config: SimConfig) -> None:
     if not (0 <= float(loss) <= 1):  # NaN fails too
         raise ConfigError(f"comm_loss must be a probability from 0 to 1, got {loss}")
     object.__setattr__(config, "comm_loss", float(loss))
-    if config.headings == "random" and config.merge_guard:
-        raise ConfigError(
-            "merge_guard works with headings 'north' only (its merge tree has no turns)"
-        )
 
 
 def _check_int(name: str, value: object, low: int) -> None:

@@ -17,12 +17,7 @@ BAD = [
     (["--comm-loss", "nan"], "comm_loss must be a probability from 0 to 1"),
     (["--comm-loss", "often"], "invalid float value"),
 ]
-RUN_ONLY = [
-    (["--headings", "random", "--merge-guard"], "merge_guard works with headings 'north' only")
-]
-
-
-@pytest.mark.parametrize("args, needle", BAD + RUN_ONLY)
+@pytest.mark.parametrize("args, needle", BAD)
 def test_run_refuses_bad_values_with_exit_2(capsys, args, needle):
     code, out, err = run_cli(capsys, "run", *args)
     assert code == 2 and needle in err
@@ -47,7 +42,6 @@ def test_experiment_refuses_bad_values_with_exit_2(capsys, tmp_path, args, needl
         {"comm_range": 2.5},
         {"comm_loss": 7},
         {"comm_loss": "x"},
-        {"headings": "random", "merge_guard": True},
     ],
 )
 def test_config_refuses_bad_values(changes):

@@ -10,7 +10,8 @@ overlap that happens not to conflict. The guard accepts a translation only when
 3. the overlap carries evidence: at least ``min_overlap`` x WS² agreeing cells
    (``SimConfig.guard_overlap``; the default 0.5 only bites below AP 50), and
 4. it is unambiguous: no other conflict-free translation agrees on as much as
-   ``AMBIGUITY`` times its agreement.
+   ``AMBIGUITY`` times its agreement; with random headings (issue 12) none in any of
+   B's four turns.
 
 Candidates are tried best first (SPEC's order), so when the best is refused the
 next ones above AP get their chance in the same step. Agreement and conflicts of
@@ -19,12 +20,13 @@ every translation come from one set of FFT correlations.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from .local_map import WALL, YELLOW, LocalMap
-from .matching import shift_correlation
+from .matching import Windows, pairs_at_least, shift_correlation
 
 #: refuse when another conflict-free translation agrees on this share of the candidate's cells
 AMBIGUITY = 0.6
@@ -45,12 +47,19 @@ class Verdict:
 
 
 def choose(
-    a: LocalMap, b: LocalMap, ws: int, pairs: np.ndarray, min_overlap: float = 0.5
+    a: LocalMap,
+    b: LocalMap,
+    ws: int,
+    pairs: np.ndarray,
+    min_overlap: float = 0.5,
+    other_turns: Callable[[], int] | None = None,
 ) -> Verdict:
     """Pick the first candidate translation that passes the guard.
 
     ``pairs``: every window pair reaching AP, rows of (A window frame row, col,
-    B window frame row, col, agreeing cells).
+    B window frame row, col, agreeing cells). ``other_turns``: the agreement of the best
+    conflict-free translation of B's other turns (asked only when a candidate passes
+    everything else).
     """
     if len(pairs) == 0:
         return Verdict(None)
@@ -65,6 +74,8 @@ def choose(
         rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
         window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
         thin = clean[at] < max(min_overlap * ws * ws, 1)
+        if not thin and rival < AMBIGUITY * clean[at] and other_turns is not None:
+            rival = max(rival, other_turns())
         if not thin and rival < AMBIGUITY * clean[at]:
             return Verdict(offset, int(row[4]), window_a, window_b, refused, first)
         if first is None:
@@ -72,6 +83,29 @@ def choose(
             first = (offset, int(row[4]), window_a, window_b, reason)
         refused += 1
     return Verdict(None, refused=refused, first_refused=first)
+
+
+def best_clean(a: LocalMap, b: LocalMap) -> int:
+    """Agreeing cells of B's best conflict-free translation onto A (-1: none)."""
+    agree, conflicts = overlap_evidence(a.grid, b.grid)
+    return int(np.where(conflicts == 0, agree, -1).max())
+
+
+def pairs_above(a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, need: int) -> np.ndarray:
+    """Every window pair reaching ``need`` agreeing cells, as ``choose`` takes them.
+
+    Plain listing (no state kept across steps), for B turned (random headings).
+    """
+    i, j, agree = pairs_at_least(wa, None, wb, None, max(need, 1))
+    return np.column_stack(
+        (
+            wa.rows[i] - a.origin[0],
+            wa.cols[i] - a.origin[1],
+            wb.rows[j] - b.origin[0],
+            wb.cols[j] - b.origin[1],
+            agree,
+        )
+    ).astype(np.intp)
 
 
 def candidates(pairs: np.ndarray) -> np.ndarray:

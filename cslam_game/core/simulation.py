@@ -21,8 +21,9 @@ from ..config import SimConfig
 from .comm import Radio
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
-from .groups import Group, compose, member_offsets, members_of
-from .guard import choose
+from .groups import Group, compose, member_frames, members_of
+from .guard import best_clean, choose
+from .guard import pairs_above as guard_pairs
 from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
@@ -30,7 +31,7 @@ from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
 from .planning import Route, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
-from .rotation import TurnCache, start_turns, turn_pos, turned_map
+from .rotation import TurnCache, start_turns, turn_pos, turn_windows, turned_map
 from .sensing import sense
 from .turn_matching import TurnMatch, TurnMatcher
 from .world import WorldMap
@@ -56,6 +57,9 @@ class Robot:
     #: simulator's truth only: the true direction of the frame's north, in quarter turns
     #: clockwise (0 with the thesis's north headings); ``heading`` is in the group's frame
     turn: int = 0
+    #: simulator's truth only: the true direction of the robot's own frame's north (its
+    #: start heading); ``own`` is kept in that frame
+    own_turn: int = 0
 
     @property
     def true_heading(self) -> Heading:
@@ -186,14 +190,16 @@ class Simulation:
         if not self._visited[target]:
             self._visited[target] = self._progress = True
         robot.frame_pos = (robot.frame_pos[0] + dr, robot.frame_pos[1] + dc)
-        robot.own_pos = (robot.own_pos[0] + dr, robot.own_pos[1] + dc)
+        if robot.own is not None:  # the same move in the robot's own frame
+            or_, oc = DIRECTIONS[(move + robot.turn - robot.own_turn) % 4]
+            robot.own_pos = (robot.own_pos[0] + or_, robot.own_pos[1] + oc)
         robot.heading = move
         robot.trail.append(target)
 
     def _sense(self, robot: Robot) -> None:
         group = self.group_of(robot.index)
         if robot.own is not None:
-            sense(self.world, robot.pos, robot.own, robot.own_pos, self.values)
+            sense(self.world, robot.pos, robot.own, robot.own_pos, self.values, robot.own_turn)
         found = sense(self.world, robot.pos, group.map, robot.frame_pos, self.values, robot.turn)
         self.inconsistencies += found
         if found and group.tree is not None:
@@ -201,18 +207,23 @@ class Simulation:
 
     def _repair(self, group: Group) -> None:
         """Undo the merges that the robots' own observations now contradict."""
-        own = [robot.own for robot in self.robots]
-        rebuilt, tree, split, undone = compose(group.tree, own)
+        own, table_name = [robot.own for robot in self.robots], self.config.landmarks
+        rebuilt, tree, split, undone = compose(group.tree, own, table_name)
         self.undone += [(index, self.step_count) for index in undone]
         self.groups.remove(group)
+        self._turn_cache.forget(group.map.uid)
         parts = [Group(members_of(tree), rebuilt, tree)]
         for piece in split:
-            local, piece_tree, _, _ = compose(piece, own)
+            local, piece_tree, _, _ = compose(piece, own, table_name)
             parts.append(Group(members_of(piece_tree), local, piece_tree))
-        for part in parts:
-            for index, (dr, dc) in member_offsets(part.tree).items():
+        for part in parts:  # every robot re-localized from its own frame: pose, heading, turn
+            for index, (turn, (dr, dc)) in member_frames(part.tree).items():
                 robot = self.robots[index]
-                robot.frame_pos = (robot.own_pos[0] + dr, robot.own_pos[1] + dc)
+                own_heading = (robot.heading + robot.turn - robot.own_turn) % 4
+                r, c = turn_pos(robot.own_pos, turn)
+                robot.frame_pos = (r + dr, c + dc)
+                robot.heading = Heading((own_heading + turn) % 4)
+                robot.turn = (robot.own_turn - turn) % 4
                 robot.target = None
         self.groups = sorted(self.groups + parts, key=lambda g: g.key)
 
@@ -224,7 +235,7 @@ class Simulation:
         """Start headings (turned frames), the radio and turned-map caches."""
         turns = start_turns(self.config.headings, self.config.seed, len(self.robots))
         for robot, turn in zip(self.robots, turns):
-            robot.turn = turn
+            robot.turn = robot.own_turn = turn
         for group in self.groups:  # one shared map from the start (oracle): the key's frame
             key = self.robots[group.key]
             for robot in (self.robots[i] for i in group.members):
@@ -261,10 +272,13 @@ class Simulation:
                 for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
                     del cache[key]
 
-    def _proposal(self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None):
+    def _proposal(
+        self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None, turn: int = 0
+    ):
         """(frame offset, agreeing cells, window A, window B) to merge at, or None.
 
-        ``b_map``: B's map turned as the match found it (issue 6); B's map by default.
+        ``b_map``: B's map turned ``turn`` times as the match found it (issue 6); B's map
+        by default.
         """
         b_map = gb.map if b_map is None else b_map
         if not self.guard:
@@ -275,17 +289,37 @@ class Simulation:
                 _frame_of(ga.map, match.a_window),
                 _frame_of(b_map, match.b_window),
             )
-        windows = (self._windows(ga.map), self._windows(gb.map))
-        pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
-        verdict = choose(ga.map, gb.map, self.config.ws, pairs, self.config.guard_overlap)
+        if len(self.turns) == 1:
+            windows = (self._windows(ga.map), self._windows(gb.map))
+            pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
+            others = None
+        else:  # B turned: list its pairs afresh; rivals come from all four turns
+            wb = turn_windows(self._windows(gb.map), gb.map.shape, self.config.landmarks, turn)
+            pairs = guard_pairs(ga.map, b_map, self._windows(ga.map), wb, self.need)
+            others = self._other_turns(ga.map, gb.map, turn)
+        verdict = choose(ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, others)
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.first_refused is not None:
             offset, agree, window_a, window_b, reason = verdict.first_refused
             self.refused_merges += reason == "conflict"
-            self.record_refusal(ga, gb, gb.map, offset, agree, window_a, window_b, 0, reason)
+            self.record_refusal(ga, gb, b_map, offset, agree, window_a, window_b, turn, reason)
         if verdict.offset is None:
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
+
+    def _other_turns(self, a: LocalMap, b: LocalMap, turn: int):
+        """The guard's rival from B's other turns: asked for lazily, computed once."""
+        found: list[int] = []
+
+        def best() -> int:
+            if not found:
+                cache = self._turn_cache
+                found.append(
+                    max(best_clean(a, cache.turned(b, k)) for k in self.turns if k != turn)
+                )
+            return found[0]
+
+        return best
 
     def unmerged_pairs(self) -> list[tuple[Group, Group]]:
         gs = self.groups
@@ -321,7 +355,7 @@ class Simulation:
 
     def _try_merge(self, ga: Group, gb: Group, match: TurnMatch) -> bool:
         for turned in match.ranked():  # one turn only unless headings are random
-            proposal = self._proposal(ga, gb, turned.match, turned.b_turned)
+            proposal = self._proposal(ga, gb, turned.match, turned.b_turned, turned.turn)
             if proposal is not None and self.merge_groups(ga, gb, *proposal, turn=turned.turn):
                 return True
         return False
@@ -386,7 +420,7 @@ class Simulation:
             self._window_cache.pop(uid, None)
         ga.map = joined
         if ga.tree is not None:
-            ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1)
+            ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1, turn)
         self.groups.remove(gb)
         return True
 
