@@ -23,7 +23,8 @@ _KIND_HELP = {
     "robots": "Table 5.1 / Figures 5.2-5.5: steps vs robots (default maps map1-map5, "
     "robots 1-5, WS 5, AP 80)",
     "ap": "Table 5.2 (a) steps and (b) time vs AP (default maps map1 map2 map5, 5 robots, "
-    "WS 5, AP 40-90 by 10)",
+    "WS 5, AP 40-90 by 10), and trust vs AP (wrong merges, wrong final maps, stalled runs, "
+    "merge precision) with the merge guard off and on",
     "ws": "steps vs window size (default maps map1-map5, 5 robots, WS 3-7, AP 80)",
     "sweep": "any grid: the product of every value given (default: SimConfig's defaults, "
     "maps map1-map5)",
@@ -286,6 +287,10 @@ class _Progress:
             self.bar = None
 
 
+#: column titles of swept parameters whose names are long for a terminal table
+_SHORT = {"merge_guard": "guard", "comm_range": "range", "comm_loss": "loss"}
+
+
 def summary_table(exp: Experiment, summary):
     """The rich table printed at the end: one line per cell."""
     from rich.table import Table
@@ -295,22 +300,25 @@ def summary_table(exp: Experiment, summary):
         title=f"experiment {exp.kind}: {exp.grid.runs} runs per cell", title_justify="left"
     )
     for name in swept:
-        table.add_column(name)
-    for name in ("steps", "± 95% CI", "sd", "explored", "all merged", "wrong", "1st merge",
-                 "ms/run"):  # fmt: skip
+        table.add_column(_SHORT.get(name, name))
+    for name in ("steps", "± 95% CI", "explored", "all merged", "wrong", "1st merge", "ms/run",
+                 "wrong map", "stalled", "precision"):  # fmt: skip
         table.add_column(name, justify="right")
     for item in summary:
         half = (item["steps_ci_high"] - item["steps_ci_low"]) / 2
+        precision = item["merge_precision"]
         table.add_row(
             *(fmt_value(item[n]) for n in swept),
             _f(item["steps_mean"]),
             _f(half),
-            _f(item["steps_sd"]),
             _pct(item["explored_rate"]),
             _pct(item["all_merged_rate"]),
             _pct(item["wrong_merge_rate"]),
             _f(item["first_merge_step_mean"]),
             _f(item["elapsed_s_mean"] * 1000),
+            _pct(item["wrong_final_rate"]),
+            _pct(item["stalled_rate"]),
+            "–" if precision != precision else f"{precision:.3f}",
         )
     return table
 

@@ -6,7 +6,10 @@
   ``steps_time_vs_X.png`` (steps and compute time, mean and 95 % CI),
   ``wrong_merges_vs_X.png`` (share of runs with a wrong merge) and
   ``first_merge_vs_X.png`` (step of the first merge). One line per map (and per
-  combination of the other swept parameters); the thesis's Table 5.2 dashed.
+  combination of the other swept parameters); the thesis's Table 5.2 dashed;
+- ``trust_vs_ap.png`` (AP swept): steps, merge precision and the shares of runs
+  with a wrong final map or stalled against AP, one line per map and guard setting:
+  the trade-off a user picks AP from (issue 12).
 """
 
 from __future__ import annotations
@@ -61,7 +64,32 @@ def make_plots(out: Path, exp, summary: Sequence[dict], rows: Sequence[dict]) ->
     for x in swept:
         if x != "map" and _numeric(values[x]):
             files += line_plots(out, summary, x, swept)
+    if "ap" in swept:
+        files.append(trust_plot(out, summary, swept))
     return files
+
+
+def trust_plot(out: Path, summary, swept) -> Path:
+    """Steps, precision and failure shares against AP: what each AP costs and buys."""
+    fig = Figure(figsize=(15, 4.2))
+    ax_steps, ax_prec, ax_fail = (fig.add_subplot(1, 3, k) for k in (1, 2, 3))
+    for label, items in _lines(summary, "ap", swept):
+        xs = [i["ap"] for i in items]
+        color = _plot_mean(ax_steps, items, "ap", "steps", label=label)
+        ax_prec.plot(xs, [i["merge_precision"] for i in items], "o-", color=color, label=label)
+        ax_fail.plot(xs, [i["wrong_final_rate"] * 100 for i in items], "o-", color=color,
+                     label=f"{label}: wrong final map")  # fmt: skip
+        ax_fail.plot(xs, [i["stalled_rate"] * 100 for i in items], "s--", color=color,
+                     label=f"{label}: stalled")  # fmt: skip
+        for ax in (ax_prec, ax_fail):
+            ax.set_xticks(sorted(set(xs)), [fmt_value(v) for v in sorted(set(xs))])
+    ax_steps.set(xlabel="AP", ylabel="steps to explore (mean, 95 % CI)", title="steps vs AP")
+    ax_prec.set(xlabel="AP", ylabel="correct merges / merges", title="merge precision vs AP")
+    ax_prec.set_ylim(top=1.02)
+    ax_fail.set(xlabel="AP", ylabel="share of runs, %", title="wrong final map (solid), "
+                "stalled (dashed)")  # fmt: skip
+    ax_fail.set_ylim(bottom=0)
+    return _finish(fig, (ax_steps, ax_prec, ax_fail), out / "trust_vs_ap.png")
 
 
 def _others(swept: Sequence[str], *skip: str) -> list[str]:

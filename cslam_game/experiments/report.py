@@ -124,6 +124,27 @@ def detail_table(summary: Sequence[dict], swept: Sequence[str]) -> list[str]:
     return lines + [""]
 
 
+def trust_table(summary: Sequence[dict], swept: Sequence[str]) -> list[str]:
+    """Every cell's trust measures (issue 12): what a user picks AP (and the guard) by."""
+    cols = list(swept) or ["map"]
+    head = cols + ["steps (mean ± CI)", "wrong-merge runs", "wrong final map", "stalled",
+                   "capped", "merge precision", "undone merges/run"]  # fmt: skip
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for item in summary:
+        precision = item["merge_precision"]
+        values = [fmt_value(item[c]) for c in cols] + [
+            steps_text(item),
+            _pct(item["wrong_merge_rate"]),
+            _pct(item["wrong_final_rate"]),
+            _pct(item["stalled_rate"]),
+            _pct(item["capped_rate"]),
+            "–" if math.isnan(precision) else f"{precision:.3f}",
+            _num(item["undone_merges_mean"], 2),
+        ]
+        lines.append("| " + " | ".join(values) + " |")
+    return lines + [""]
+
+
 def _pct(rate: float) -> str:
     return "–" if math.isnan(rate) else f"{rate * 100:.0f} %"
 
@@ -178,6 +199,17 @@ def render(exp, summary: Sequence[dict], pictures: Sequence[Path]) -> str:
         "robot merged before the end (the thesis's success); `first merge`: mean step of "
         "the first merge over the runs with one (n); `wrong-merge runs`: runs with at "
         "least one wrong merge.",
+        "",
+    ]
+    lines += ["## Trust: wrong merges, wrong final maps, stalled runs, precision", ""]
+    lines += trust_table(summary, swept)
+    lines += [
+        "`wrong-merge runs`: runs with at least one wrong merge (undone or not); `wrong "
+        "final map`: runs whose final map has a wrong cell (map accuracy below 1); "
+        "`stalled`: runs ended because no map gained knowledge and no robot reached a new "
+        "cell for as many steps as the map has free cells; `capped`: runs stopped at the "
+        "safety cap; `merge precision`: correct merges / merges over the cell's runs. Steps "
+        "are over the explored runs only.",
         "",
     ]
     if pictures:

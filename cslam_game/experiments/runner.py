@@ -35,7 +35,12 @@ KINDS: dict[str, dict] = {
     },
     "ap": {  # Table 5.2 (a) and (b): the thesis used maps 1, 2 and 5
         "maps": ("map1", "map2", "map5"),
-        "values": {"robots": [5], "ws": [5], "ap": [40, 50, 60, 70, 80, 90]},
+        "values": {
+            "robots": [5],
+            "ws": [5],
+            "ap": [40, 50, 60, 70, 80, 90],
+            "merge_guard": [False, True],  # trust with and without the guard (issue 12)
+        },  # fmt: skip
         "x": "ap",
     },
     "ws": {  # the thesis found no trend in WS (section 5.2, end)

@@ -3,7 +3,7 @@
 Columns: every ``SimConfig`` field (the run's parameters, ``seed`` among them),
 then every field of the run's JSON result that is not a parameter, a few
 derived ones (``merge_count``, ``first_merge_step``, ``refused_merges``,
-``guarded_out``, ``undone_merges``) and
+``guarded_out``, ``undone_merges``, ``stalled``) and
 the package ``version``. A run is identified by its parameter columns.
 
 Each row is one physical line (the JSON fields hold no newline), written and
@@ -31,7 +31,9 @@ from .grid import PARAMS, Cell, fmt_value
 #: result fields whose name is also a parameter, kept under another name
 #: (the others, robots/ws/ap/seed, only repeat the parameter and are left out)
 RENAMED = {"map": "map_name", "starts": "start_cells"}
-DERIVED = ("merge_count", "first_merge_step", "refused_merges", "guarded_out", "undone_merges")
+DERIVED = (
+    "merge_count", "first_merge_step", "refused_merges", "guarded_out", "undone_merges", "stalled",
+)  # fmt: skip
 RESULT_COLUMNS: tuple[str, ...] = (
     tuple(
         RENAMED.get(key, key) for key in RunResult.JSON_KEYS if key not in PARAMS or key in RENAMED
@@ -75,6 +77,7 @@ def make_row(cell: Cell, seed: int, result: RunResult) -> dict[str, str]:
     row["refused_merges"] = str(result.refused_merges)
     row["guarded_out"] = str(result.guarded_out)
     row["undone_merges"] = str(result.undone_merges)
+    row["stalled"] = str(result.stalled)
     row["version"] = __version__
     return row
 

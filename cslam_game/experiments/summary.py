@@ -14,6 +14,12 @@ Which runs count (decisions SPEC leaves open):
 - ``wrong_merge_rate``: the share of runs with at least one wrong merge;
   ``wrong_merges_mean`` is the mean count per run.
 - times (``elapsed_s``, ``match_s``): every run.
+- trust (issue 12): ``stalled_rate`` (runs ended as stalled) apart from
+  ``capped_rate`` (runs stopped at the safety cap); ``wrong_final_rate``, the share
+  of runs whose final map is wrong (``map_accuracy`` below 1);
+  ``merge_precision``, correct merges / merges over all the cell's runs (undone
+  merges included: they were made), empty when no run merged;
+  ``undone_merges_mean`` per run.
 """
 
 from __future__ import annotations
@@ -84,6 +90,7 @@ STAT_COLUMNS = (
     "first_merge_n", "first_merge_step_mean", "first_merge_step_sd",
     "first_merge_step_ci_low", "first_merge_step_ci_high",
     "map_accuracy_mean", "inconsistencies_mean", "versions",
+    "stalled_rate", "capped_rate", "wrong_final_rate", "merge_precision", "undone_merges_mean",
 )  # fmt: skip
 SUMMARY_COLUMNS = ("map", *CELL_PARAMS, *STAT_COLUMNS)
 
@@ -123,7 +130,23 @@ def summarize_cell(rows: Sequence[dict[str, str]]) -> dict[str, object]:
     out["map_accuracy_mean"] = _mean(float(r["map_accuracy"]) for r in rows)
     out["inconsistencies_mean"] = _mean(float(r["inconsistencies"]) for r in rows)
     out["versions"] = " ".join(sorted({r["version"] for r in rows}))
+    out.update(trust(rows))
     return out
+
+
+def trust(rows: Sequence[dict[str, str]]) -> dict[str, float]:
+    """How far the cell's runs can be trusted: stalled, capped, wrong final maps, precision."""
+    stalled = [r.get("stalled") == "True" for r in rows]
+    capped = [r["explored"] != "True" and not s for r, s in zip(rows, stalled)]
+    merges = sum(int(r["merge_count"]) for r in rows)
+    wrong = sum(int(r["wrong_merges"]) for r in rows)
+    return {
+        "stalled_rate": _rate(stalled),
+        "capped_rate": _rate(capped),
+        "wrong_final_rate": _rate(float(r["map_accuracy"]) < 1.0 for r in rows),
+        "merge_precision": (merges - wrong) / merges if merges else math.nan,
+        "undone_merges_mean": _mean(float(r["undone_merges"] or 0) for r in rows),
+    }
 
 
 def _mean(values: Iterable[float]) -> float:
