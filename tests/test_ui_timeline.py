@@ -93,16 +93,21 @@ def test_event_jumps_land_on_the_merge_steps():
     app = paused_app(CASES["north"])
     try:
         forward(app, 80)
-        merge_steps = sorted({m.step for m in app.snapshot.merges})
-        assert len(merge_steps) >= 2
+        sim = app.runner.sim  # the events, from the engine's own records
+        steps = sorted(
+            {m.step for m in sim.merges}
+            | {r.step for r in sim.refusals}
+            | {step for _, step in sim.undone}
+        )
+        assert len({m.step for m in sim.merges}) >= 2 and sim.refusals
         app.to_start()
         seen = []
-        for _ in merge_steps:
+        for _ in steps:
             app.next_event()
             seen.append(app.snapshot.step)
-        assert seen == merge_steps
+        assert seen == steps
         app.previous_event()
-        assert app.snapshot.step == merge_steps[-2]
+        assert app.snapshot.step == steps[-2]
     finally:
         app.close()
 

@@ -73,9 +73,9 @@ class App(Controller):
         target = self.screen if target is None else target
         target.fill(palette.BACKGROUND)
         lay = layout.compute(target.get_size())
-        shot, flashes = self.snapshot, self.shown_flashes()
-        self.true_view.draw(target, lay.true_map, shot, flashes, self.history.lengths)
-        self.panels_view.draw(target, lay.panels, shot, flashes)
+        shot, flashes, refusals = self.snapshot, self.shown_flashes(), self.shown_refusals()
+        self.true_view.draw(target, lay.true_map, shot, flashes, self.history.lengths, refusals)
+        self.panels_view.draw(target, lay.panels, shot, flashes, refusals)
         side = lay.sidebar.inflate(-2 * layout.GAP, 0)
         legend = pygame.Rect(side.x, self.panel.bottom, side.width, 0)
         below = hud.draw_legend(target, legend, self.text, len(shot.robots))
@@ -132,6 +132,8 @@ class App(Controller):
             wrong=shot.wrong_merges,
             guard=shot.guard,
             undone=len(shot.undone),
+            refused=shot.refused_merges,
+            ending=shot.ending,
             comm=comm_text(shot),
             fps=self.fps,
             speed=speed,

@@ -72,6 +72,7 @@ class Controller:
         self._stats_at = -1.0
         self._finished_logged = False
         self._undone_logged = 0  #: entries of the snapshot's ``undone`` already in the log
+        self._refusals_logged = 0
         self._seen_events = 0  #: history events already looked at for M and ]
         self.snapshot: Snapshot = self.runner.poll()
         self._log_start()
@@ -91,6 +92,7 @@ class Controller:
             self._on_merge(event)
         self.snapshot = head
         self._log_undone()
+        self._log_refusals()
         if head.finished and not self._finished_logged:
             self._on_finished()
         self._pause_at_events(events, head)
@@ -137,6 +139,17 @@ class Controller:
                 self._halt()
                 return
         self._show_step(step)
+
+    def shown_refusals(self) -> list:
+        """The refusals whose conflicting cells this picture marks: those first refused in
+        the last FLASH_STEPS steps up to the shown one (like a merge's windows)."""
+        shot = self.snapshot
+        out = []
+        for rec in reversed(shot.refusals):
+            if rec.step <= shot.step - FLASH_STEPS:
+                break
+            out.append(rec)
+        return out[::-1]
 
     def _pause_at_events(self, events: list[MergeEvent], head: Snapshot) -> None:
         """M (pause at every merge) and ] (run to the next event): stop on the event's step.
@@ -207,15 +220,30 @@ class Controller:
             self.log.add(*gamelog.undone_line(shot.merges[index], step), step=step)
         self._undone_logged = len(shot.undone)
 
+    def _log_refusals(self) -> None:
+        """One line per refused alignment, the step it was first refused."""
+        shot = self.snapshot
+        for rec in shot.refusal_list[self._refusals_logged : shot.refusal_count]:
+            self.log.add(*gamelog.refusal_line(rec), step=rec.step)
+        self._refusals_logged = shot.refusal_count
+
     def _on_finished(self) -> None:
         self._finished_logged = True
         shot = self.snapshot
         if shot.explored:
             line, colour = f"finished: explored in {shot.step} steps", palette.FINISHED
+        elif shot.stalled:
+            line = f"stalled at step {shot.step}: no map gains knowledge any more"
+            colour = palette.MATCH_WRONG
         else:
             line = f"stopped at the step cap ({shot.step}): not explored"
             colour = palette.MATCH_WRONG
         self.log.add(line, colour, step=shot.step)
+        if shot.ending:
+            good = shot.ending.startswith("success")
+            self.log.add(
+                shot.ending, palette.FINISHED if good else palette.MATCH_WRONG, step=shot.step
+            )
 
     def add_log(self, line: str, colour=palette.TEXT) -> None:
         self.log.add(line, colour, step=self.snapshot.step)
@@ -324,6 +352,7 @@ class Controller:
         self._credit = 0.0
         self._finished_logged = False
         self._undone_logged = 0
+        self._refusals_logged = 0
         self.place_next = 0 if config.starts is None else self.place_next
         self._log_start()
         return True

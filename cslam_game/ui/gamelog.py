@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..core.result import MergeRecord
+from ..core.result import MergeRecord, RefusalRecord
+from ..wording import counted
 from . import palette
 
 LOG_LINES = 200
@@ -90,3 +91,14 @@ def merge_line(rec: MergeRecord) -> tuple[str, Colour]:
 def undone_line(rec: MergeRecord, step: int) -> tuple[str, Colour]:
     a, b = members_text(rec)
     return f"step {step}: merge of {a} + {b} (step {rec.step}) undone", palette.MATCH_WRONG
+
+
+def refusal_line(rec: RefusalRecord) -> tuple[str, Colour]:
+    """``step 37: 1 + 3 at 80 %: refused, 2 conflicting cells`` (or the guard's reason)."""
+    a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
+    b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+    if rec.reason == "conflict":
+        why = f"refused, {counted(rec.conflicts, 'conflicting cell')}"
+    else:
+        why = f"refused by the guard ({rec.reason})"
+    return f"step {rec.step}: {a} + {b} at {rec.percent:.0f} %: {why}", palette.REFUSED

@@ -77,6 +77,8 @@ class Status:
     guard: bool = False  #: the merge guard is on
     undone: int = 0  #: merges the guard undid
     comm: str = ""  #: "comm: unlimited", "comm: range 6", ...
+    refused: int = 0  #: refused merges (refusal events) so far
+    ending: str | None = None  #: at the end: success or not, its step, the map's accuracy
 
 
 _STATE_COLOUR = {"running": palette.RUNNING, "paused": palette.PAUSED, "finished": palette.FINISHED}
@@ -90,6 +92,7 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         (s.state, _STATE_COLOUR.get(s.state, palette.TEXT)),
         (f"merges {s.merges}", palette.TEXT),
         (f"wrong {s.wrong}", palette.MATCH_WRONG if s.wrong else palette.TEXT),
+        (f"refused {s.refused}", palette.REFUSED if s.refused else palette.TEXT),
         *_guard_parts(s),
         (s.comm, palette.TEXT_DIM),
         (f"speed {s.speed}", palette.TEXT),
@@ -102,12 +105,16 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
             continue
         x = text.draw(target, label, (x, y), NORMAL, colour).right + 18
     line = f"best match (AP {s.ap:g}%): " + _pairs_text(s.pairs)
+    colour = palette.TEXT_DIM
+    if s.ending:
+        line = s.ending
+        colour = palette.FINISHED if s.ending.startswith("success") else palette.MATCH_WRONG
     text.draw(
         target,
         text.clipped(line, SMALL, rect.width - 20),
         (rect.x + 10, y + 21),
         SMALL,
-        palette.TEXT_DIM,
+        colour,
     )
 
 
@@ -142,6 +149,7 @@ LEGEND = (
     ("visited (true map: free), landmark value", fill_colour(0)),
     ("matched window, correct merge", palette.MATCH_OK),
     ("matched window, wrong merge", palette.MATCH_WRONG),
+    ("conflicting cell, refused merge", palette.REFUSED),
     ("line: robots in comm range", palette.COMM_LINK),
 )
 

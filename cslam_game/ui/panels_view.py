@@ -11,7 +11,8 @@ from dataclasses import dataclass
 
 import pygame
 
-from . import hud, layout, palette, render
+from ..core.result import RefusalRecord
+from . import conflicts, hud, layout, palette, render
 from .snapshot import MapView, MergeEvent, Snapshot
 from .truemap_view import inside
 
@@ -56,6 +57,7 @@ class PanelsView:
         self.tiles = tiles
         self.text = text
         self.painters: dict[tuple, render.MapPainter] = {}
+        self._refusals: Sequence[RefusalRecord] = ()
 
     def clear(self) -> None:
         self.painters.clear()
@@ -66,8 +68,10 @@ class PanelsView:
         area: pygame.Rect,
         shot: Snapshot,
         flashes: Sequence[MergeEvent],
+        refusals: Sequence[RefusalRecord] = (),
     ) -> None:
         items = entries(shot, flashes)
+        self._refusals = refusals
         cells, tile = geometry(area, items)
         used = set()
         for entry, cell in zip(items, cells):
@@ -109,6 +113,10 @@ class PanelsView:
             elif entry.ghost is None and view.key == rec.robots[0] - 1:
                 render.draw_window(target, view.index_of(rec.window_a), shot.ws, tile, colour, at)
         if entry.ghost is None:
+            for rec in self._refusals:
+                for cell in conflicts.panel_cells(rec, view):
+                    if inside(cell, view.grid.shape):
+                        render.draw_conflict(target, cell, tile, at)
             self._robots(target, view, tile, at, shot)
 
     @staticmethod

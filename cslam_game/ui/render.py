@@ -319,3 +319,15 @@ def fit_surface(surface: pygame.Surface, box: tuple[int, int]) -> pygame.Surface
         return surface
     scale = min(box[0] / w, box[1] / h)
     return pygame.transform.scale(surface, (max(1, int(w * scale)), max(1, int(h * scale))))
+
+
+def draw_conflict(surface: pygame.Surface, cell: tuple[int, int], tile: int, offset=(0, 0)) -> None:
+    """A conflicting cell of a refused merge: a square frame with a slash, in its own colour
+    (a frame and a slash, so it is not taken for a start X or a target's brackets)."""
+    x, y = cell[1] * tile + offset[0], cell[0] * tile + offset[1]
+    rect = pygame.Rect(x, y, tile, tile)
+    width = max(1, tile // 6)
+    pygame.draw.rect(surface, palette.OUTLINE, rect, width + 1)
+    pygame.draw.rect(surface, palette.REFUSED, rect.inflate(-2, -2), width)
+    if tile >= 6:
+        pygame.draw.line(surface, palette.REFUSED, rect.bottomleft, rect.topright, width)

@@ -13,14 +13,14 @@ it needs, so drawing never reads the live simulation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..core.comm import comm_links
 from ..core.directions import Heading
 from ..core.local_map import YELLOW, LocalMap
-from ..core.result import MergeRecord
+from ..core.result import MergeRecord, RefusalRecord
 from ..core.rotation import turn_pos
 from ..core.simulation import Simulation
 from ..core.world import WorldMap
@@ -174,10 +174,30 @@ class Snapshot:
     comm_loss: float = 0.0
     #: robot pairs (i < j, 0-based) that can talk this step; () when communication is unlimited
     links: tuple[tuple[int, int], ...] = ()
+    #: the core's append-only list of refusal records; only ``[:refusal_count]`` is this step's
+    refusal_list: list[RefusalRecord] = field(default_factory=list)
+    refusal_count: int = 0
+    refused_merges: int = 0  #: refusal events (an alignment refused again counts again)
+    stalled: bool = False
+    #: at the end: the thesis's success or not, with the step and the final map's accuracy
+    ending: str | None = None
 
     @property
     def wrong_merges(self) -> int:
         return sum(not m.correct for m in self.merges)
+
+    @property
+    def refusals(self) -> list[RefusalRecord]:
+        """The distinct refused alignments up to this step, oldest first."""
+        return self.refusal_list[: self.refusal_count]
+
+    def new_refusals(self) -> list[RefusalRecord]:
+        """The refusals first recorded in this step."""
+        recs = self.refusal_list
+        k = self.refusal_count
+        while k > 0 and recs[k - 1].step == self.step:
+            k -= 1
+        return recs[k : self.refusal_count]
 
 
 class Snapshotter:
@@ -222,6 +242,11 @@ class Snapshotter:
             comm_range=sim.config.comm_range,
             comm_loss=sim.config.comm_loss,
             links=tuple(comm_links(sim)) if sim.config.comm_range is not None else (),
+            refusal_list=sim.refusals,
+            refusal_count=len(sim.refusals),
+            refused_merges=sim.refused_merges,
+            stalled=sim.stalled,
+            ending=_ending(sim) if sim.finished else None,
         )
 
     def _view(self, local: LocalMap, members: tuple[int, ...]) -> MapView:
@@ -255,6 +280,13 @@ class Snapshotter:
         """A key robot's frame before the step (its turn changes when its group merges as B)."""
         robot = self.sim.robots[index]
         return self._frames.get(index, (robot.start, robot.turn))
+
+
+def _ending(sim: Simulation) -> str:
+    """The words ``cslam run`` ends with: success or not, its step, the final map's accuracy."""
+    from ..cli.run import success
+
+    return success(sim.result())
 
 
 def _zero_based(members_1based: tuple[int, ...]) -> tuple[int, ...]:

@@ -11,7 +11,8 @@ from collections.abc import Sequence
 
 import pygame
 
-from . import hud, layout, palette, render
+from ..core.result import RefusalRecord
+from . import conflicts, hud, layout, palette, render
 from .snapshot import MergeEvent, Snapshot
 
 
@@ -41,6 +42,7 @@ class TrueMapView:
         shot: Snapshot,
         flashes: Sequence[MergeEvent],
         lengths=None,
+        refusals: Sequence[RefusalRecord] = (),
     ) -> None:
         """Trails, starts, links, matched windows, targets, then robots on top of all.
 
@@ -60,6 +62,10 @@ class TrueMapView:
             colour = palette.MATCH_OK if event.record.correct else palette.MATCH_WRONG
             for top_left in event.true_windows(shot.ws):
                 render.draw_window(target, top_left, shot.ws, tile, colour, at)
+        for rec in refusals:
+            for cell in conflicts.true_cells(rec, shot.groups):
+                if inside(cell, shot.world.shape):
+                    render.draw_conflict(target, cell, tile, at)
         target.set_clip(area.clip(clip))
         for robot in shot.robots:
             render.draw_start(target, robot.start, tile, palette.robot_colour(robot.index), at)
