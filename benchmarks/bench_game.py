@@ -71,10 +71,11 @@ def bench_back(size: tuple[int, int], steps: int, backs: int) -> None:
     app.autoplay = False
     try:
         t0 = time.perf_counter()
-        while app.snapshot.step < steps and not app.snapshot.finished:
-            app.runner.request(1)
-            app.update(0.05)
+        app.runner.request(steps)
+        app.runner.poll()  # every step recorded, as the window's worker does
         forward_s = time.perf_counter() - t0
+        app.autoplay, app.paused = True, True  # as in the window: the percentages on a budget
+        app.update(0.05)
         app.draw()
         times = []
         for _ in range(backs):
@@ -86,7 +87,7 @@ def bench_back(size: tuple[int, int], steps: int, backs: int) -> None:
         times.sort()
         print(
             f"maze121 16 robots, {app.head_step} steps ({forward_s / app.head_step * 1e3:.1f} ms a "
-            f"step forward with drawing skipped): one step back median "
+            f"step forward, not drawn): one step back median "
             f"{times[len(times) // 2] * 1e3:.1f} ms, worst {times[-1] * 1e3:.1f} ms "
             f"(target 100); history {app.history.bytes / 2**20:.1f} MiB of map copies"
         )

@@ -72,6 +72,14 @@ class Inspection:
     refusal: RefusalRecord | None = None
     merge: MergeRecord | None = None
     counts: dict = field(default_factory=dict)  #: cells per AGREE / DISAGREE / UNINFORMATIVE
+    members: tuple[tuple[int, ...], tuple[int, ...]] = ((), ())  #: both groups, 1-based
+
+    @property
+    def title(self) -> str:
+        """``1,5 + 3``: the groups as the log names them."""
+        a = ",".join(map(str, self.members[0] or (self.robots[0],)))
+        b = ",".join(map(str, self.members[1] or (self.robots[1],)))
+        return f"{a} + {b}"
 
 
 def best_turned(a: LocalMap, b: LocalMap, ws: int, turns: Sequence[int], table: str):
@@ -105,7 +113,7 @@ def judge(
     maps' size, then AP, then the refusal records of these very groups at this
     alignment (the conflict check, or the guard's reason).
     """
-    base = dict(robots=robots, ap=ap, ws=ws)
+    base = dict(robots=robots, ap=ap, ws=ws, members=members)
     found = best_turned(a, b, ws, turns, table)
     if found is None:
         return Inspection(verdict=TOO_SMALL, words="a map is still smaller than WS x WS", **base)
@@ -173,7 +181,7 @@ def merged(robots: tuple[int, int], record: MergeRecord, ap: float, ws: int) -> 
         words += ": a WRONG merge"
     return Inspection(
         robots=robots, verdict=MERGED, words=words, ap=ap, ws=ws, percent=record.percent,
-        merge=record,
+        merge=record, members=record.members,
     )  # fmt: skip
 
 

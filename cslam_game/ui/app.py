@@ -14,9 +14,10 @@ import pygame
 
 from ..config import SimConfig
 from ..errors import CslamError
-from . import controls, hud, layout, palette, panels_view, render, truemap_view
+from . import controls, hud, inspector_view, layout, palette, panels_view, render, truemap_view
 from .controller import Controller
 from .hud import Status, Text
+from .inspector import Inspector
 from .panels_view import Entry, PanelsView
 from .snapshot import Snapshot
 from .truemap_view import TrueMapView
@@ -49,6 +50,9 @@ class App(Controller):
         self.panels_view = PanelsView(self.tiles, self.text)
         self.help = False
         self.log_rect = pygame.Rect(0, 0, 0, 0)
+        self.inspector = Inspector()
+        self.pair_rects: list[tuple[str, pygame.Rect]] = []
+        self.inspector_rects: list[pygame.Rect] = []
         self.last_screenshot: Path | None = None
         self.screenshot_dir = Path(".")
         super().__init__(config, threaded=threaded)
@@ -82,8 +86,9 @@ class App(Controller):
         log_rect = pygame.Rect(side.x, below + 6, side.width, lay.status.y - below - 12)
         self.log_rect = log_rect
         hud.draw_log(target, log_rect, self.text, self.log.upto(shot.step), self.log.scroll)
-        hud.draw_status(target, lay.status, self.text, self.status())
+        self.pair_rects = hud.draw_status(target, lay.status, self.text, self.status())
         hud.draw_timeline(target, layout.timeline_rect(lay.status), self.timeline())
+        self._draw_inspector(target, lay)
         self.manager.draw_ui(target)
         if self.banner:
             hud.draw_banner(
@@ -99,9 +104,29 @@ class App(Controller):
             hud.draw_help(target, self.text, controls.help_rows())
         return target
 
+    def _draw_inspector(self, target: pygame.Surface, lay: layout.Layout) -> None:
+        got = self.inspector.result(self.snapshot)
+        if got is None:
+            return
+        rect = lay.true_map.union(lay.panels)
+        a_map = None
+        for view in self.snapshot.groups:
+            if view.key == got.robots[0] - 1:
+                a_map = (view.grid, view.origin)
+        scale = layout.ui_scale(lay.size)
+        self.inspector_rects = inspector_view.draw_inspector(
+            target, rect, self.text, self.tiles, got, a_map, scale
+        )
+
     def overlays_shown(self) -> bool:
         """Something drawn over several regions (help, hint, banner) or a text field is active."""
-        return self.help or self.show_hint or self.banner is not None or self.typing()
+        return (
+            self.help
+            or self.show_hint
+            or self.banner is not None
+            or self.typing()
+            or self.inspector.pair is not None
+        )
 
     def live_rects(self) -> list[pygame.Rect]:
         """The regions that change while a run plays: maps, status bar, legend and log."""
@@ -231,6 +256,20 @@ class App(Controller):
     def toggle_help(self) -> None:
         self.help = not self.help
 
+    def inspect_next(self) -> None:
+        """I: the match inspector on the next unmerged pair, best match first."""
+        pairs = [(a + 1, b + 1) for (a, b), _ in self.stats.percents(self.snapshot)]
+        self.inspector.cycle(pairs)
+
+    def escape(self) -> None:
+        """Esc: close the help or the inspector; with neither open, quit."""
+        if self.help:
+            self.help = False
+        elif self.inspector.pair is not None:
+            self.inspector.close()
+        else:
+            self.quit()
+
     def screenshot(self) -> Path:
         """Save what the window shows as the next free ``cslam-shot-NNN.png``."""
         for k in range(1, 10_000):
@@ -266,6 +305,11 @@ class App(Controller):
         if strip.collidepoint(pos):
             self.jump_to(hud.timeline_step(strip, self.head_step, pos[0]))
             return
+        for name, rect in self.pair_rects:
+            if rect.collidepoint(pos):
+                a, b = (int(v) for v in name.split("-"))
+                self.inspector.open((a, b))
+                return
         rect, tile = self.true_map_geometry()
         if not rect.collidepoint(pos) or not self.show_hint:
             return

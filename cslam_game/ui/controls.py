@@ -30,6 +30,8 @@ class Commands(Protocol):
     def toggle_help(self) -> None: ...
     def screenshot(self) -> None: ...
     def quit(self) -> None: ...
+    def escape(self) -> None: ...
+    def inspect_next(self) -> None: ...
     def resize(self, size: tuple[int, int]) -> None: ...
     def click(self, pos: tuple[int, int]) -> None: ...
     def typing(self) -> bool: ...
@@ -59,7 +61,9 @@ BINDINGS: tuple[Binding, ...] = (
     Binding((pygame.K_MINUS, pygame.K_KP_MINUS), "-", "slower", "slower"),
     Binding((pygame.K_h,), "H", "show / hide this help", "toggle_help"),
     Binding((pygame.K_p,), "P", "save a screenshot (PNG)", "screenshot"),
-    Binding((pygame.K_ESCAPE, pygame.K_q), "Esc, Q", "quit", "quit"),
+    Binding((pygame.K_i,), "I", "match inspector: next unmerged pair", "inspect_next"),
+    Binding((pygame.K_ESCAPE,), "Esc", "close help / inspector, else quit", "escape"),
+    Binding((pygame.K_q,), "Q", "quit", "quit"),
 )
 
 _BY_KEY = {key: b.command for b in BINDINGS for key in b.keys}
@@ -68,6 +72,7 @@ _BY_KEY = {key: b.command for b in BINDINGS for key in b.keys}
 MOUSE_HELP = (
     ("click map", "place the next robot (paused, step 0)"),
     ("click timeline", "show that step (the strip under the status bar)"),
+    ("click best match", "inspect that pair"),
     ("wheel on log", "scroll the log"),
     ("Apply", "restart with the settings on the left"),
 )

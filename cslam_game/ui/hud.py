@@ -84,7 +84,8 @@ class Status:
 _STATE_COLOUR = {"running": palette.RUNNING, "paused": palette.PAUSED, "finished": palette.FINISHED}
 
 
-def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status) -> None:
+def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status) -> list:
+    """The status bar's two lines; returns the best-match entries' (name, rect)."""
     target.fill(palette.PANEL_BG, rect)
     x, y = rect.x + 10, rect.y + 5
     parts = [
@@ -104,18 +105,40 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         if not label:
             continue
         x = text.draw(target, label, (x, y), NORMAL, colour).right + 18
-    line = f"best match (AP {s.ap:g}%): " + _pairs_text(s.pairs)
-    colour = palette.TEXT_DIM
     if s.ending:
-        line = s.ending
         colour = palette.FINISHED if s.ending.startswith("success") else palette.MATCH_WRONG
-    text.draw(
-        target,
-        text.clipped(line, SMALL, rect.width - 20),
-        (rect.x + 10, y + 21),
-        SMALL,
-        colour,
-    )
+        text.draw(
+            target, text.clipped(s.ending, SMALL, rect.width - 20), (rect.x + 10, y + 21),
+            SMALL, colour,
+        )  # fmt: skip
+        return []
+    return draw_pairs(target, pygame.Rect(rect.x + 10, y + 21, rect.width - 20, 16), text, s)
+
+
+def draw_pairs(target: pygame.Surface, line: pygame.Rect, text: Text, s: Status) -> list:
+    """The best-match line, entry by entry; returns (pair name, rect) of each entry drawn
+    (a click on one opens the match inspector)."""
+    x = text.draw(target, f"best match (AP {s.ap:g}%):", line.topleft, SMALL, palette.TEXT_DIM)
+    x = x.right + 8
+    if not s.pairs:
+        text.draw(target, "all robots share one map", (x, line.y), SMALL, palette.TEXT_DIM)
+        return []
+    hits = []
+    shown = [(name, p) for name, p in s.pairs if p is not None and p >= 0]
+    for name, p in shown:
+        label = f"{name} {p:.0f}%"
+        w = text.width(label, SMALL)
+        if x + w > line.right - 40:
+            text.draw(target, "…", (x, line.y), SMALL, palette.TEXT_DIM)
+            return hits
+        colour = palette.TEXT if p >= s.ap else palette.TEXT_DIM
+        hits.append((name, text.draw(target, label, (x, line.y), SMALL, colour)))
+        x += w + 12
+    rest = _pairs_text([(n, p) for n, p in s.pairs if p is None or p < 0])
+    if rest != "all robots share one map":
+        text.draw(target, text.clipped(rest, SMALL, max(line.right - x, 0)), (x, line.y), SMALL,
+                  palette.TEXT_DIM)  # fmt: skip
+    return hits
 
 
 def _guard_parts(s: Status) -> list[tuple[str, tuple]]:

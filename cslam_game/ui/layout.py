@@ -98,3 +98,8 @@ def map_box(cell: pygame.Rect) -> pygame.Rect:
 def timeline_rect(status: pygame.Rect) -> pygame.Rect:
     """The clickable timeline strip along the foot of the status bar."""
     return pygame.Rect(status.x + 10, status.bottom - TIMELINE_H - 4, status.width - 20, TIMELINE_H)
+
+
+def ui_scale(size: tuple[int, int]) -> float:
+    """How much bigger than at 1280x800 text and widgets are drawn (never smaller than 1)."""
+    return max(1.0, min(size[0] / 1280, size[1] / 800))

@@ -181,6 +181,8 @@ class Snapshot:
     stalled: bool = False
     #: at the end: the thesis's success or not, with the step and the final map's accuracy
     ending: str | None = None
+    #: group key pairs (0-based) whose exchange of maps was lost this step (``comm_loss``)
+    lost: tuple[tuple[int, int], ...] = ()
 
     @property
     def wrong_merges(self) -> int:
@@ -247,6 +249,7 @@ class Snapshotter:
             refused_merges=sim.refused_merges,
             stalled=sim.stalled,
             ending=_ending(sim) if sim.finished else None,
+            lost=tuple(k for k, gone in getattr(sim.radio, "_lost", {}).items() if gone),
         )
 
     def _view(self, local: LocalMap, members: tuple[int, ...]) -> MapView:
