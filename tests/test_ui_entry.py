@@ -176,3 +176,53 @@ def test_window_loop_plays_in_a_thread_and_quits_on_close():
         assert not app.running
     finally:
         app.close()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--frame-ms", "655360", "--record", "x.gif"], "at most 655350"),
+        (["--screenshot", "n" * 300 + ".png"], "longer than"),
+        (["--record", "/proc/cslam-test.gif"], "cannot write there"),
+    ],
+)
+def test_bad_output_is_one_line_and_exit_2_before_the_run(
+    tmp_path, capsys, monkeypatch, args, message
+):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))
+    code = main(["--headless", "--steps", "1", *args])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []  # the probe left nothing behind
+
+
+def test_headless_stops_cleanly_on_sigterm(tmp_path):
+    import signal
+    import time
+
+    env = dict(os.environ, SDL_VIDEODRIVER="dummy", PYTHONPATH=str(ROOT))
+    out = tmp_path / "x.png"
+    args = [sys.executable, "-m", "cslam_game", "--headless", "--map", "maze121", "--robots", "16",
+            "--screenshot", str(out)]  # fmt: skip
+    proc = subprocess.Popen(args, env=env, stderr=subprocess.PIPE, text=True)
+    time.sleep(4)  # importing and starting; then it steps for a long while
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("SIGTERM ignored")
+    assert proc.returncode == 143 and "SIGTERM" in err and "Traceback" not in err
+
+
+def test_a_window_without_a_display_says_so_and_exits_2(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env.pop("SDL_VIDEODRIVER", None)
+    env["PYTHONPATH"] = str(ROOT)
+    result = subprocess.run(
+        [sys.executable, "-m", "cslam_game", "--map", "map1"],
+        env=env, capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert "no display" in result.stderr and result.stderr.count("\n") == 1

@@ -67,6 +67,9 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+#: a GIF frame's longest duration: 65535 hundredths of a second
+MAX_FRAME_MS = 655_350
+
 #: image formats pygame writes, by file suffix
 PNG_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga")
 
@@ -77,6 +80,8 @@ def check_window_options(args: argparse.Namespace) -> None:
         raise CslamError(f"--steps must be 0 or more, got {args.steps}")
     if args.frame_ms < 10:  # GIF frame times are whole hundredths of a second
         raise CslamError(f"--frame-ms must be at least 10, got {args.frame_ms}")
+    if args.frame_ms > MAX_FRAME_MS:  # a GIF stores them in 16 bits
+        raise CslamError(f"--frame-ms must be at most {MAX_FRAME_MS} (a GIF's longest frame)")
     if args.fps < 0:
         raise CslamError(f"--fps must be 0 (no cap) or more, got {args.fps}")
     for option, path, suffixes in (
@@ -88,12 +93,36 @@ def check_window_options(args: argparse.Namespace) -> None:
 
 
 def check_output_file(option: str, path: Path, suffixes: tuple[str, ...]) -> None:
+    name_max = _name_max(path.parent if path.parent.name else Path("."))
+    if len(os.fsencode(path.name)) > name_max:
+        raise CslamError(f"{option} {_short(path)}: the file name is longer than {name_max} bytes")
     if path.is_dir():
         raise CslamError(f"{option} {path}: is a directory; give a file name")
     if path.suffix.lower() not in suffixes:
         raise CslamError(f"{option} {path}: the file name must end in {' or '.join(suffixes)}")
     if not path.parent.is_dir():
         raise CslamError(f"{option} {path}: folder {path.parent} does not exist")
+    existed = path.exists()
+    try:  # the one sure test (permissions, read-only disks, /proc): open it for appending
+        with open(path, "ab"):
+            pass
+    except OSError as err:
+        raise CslamError(f"{option} {_short(path)}: cannot write there ({err.strerror})") from None
+    if not existed:
+        path.unlink()
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return os.pathconf(folder if folder.is_dir() else ".", "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - not POSIX
+        return 255
+
+
+def _short(path: Path) -> str:
+    """A path for one line of error: a very long name is cut in the middle."""
+    text = str(path)
+    return text if len(text) <= 80 else text[:40] + "…" + text[-30:]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -121,6 +150,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except pygame.error as err:
         print(f"cslam-game: error: cannot open a window ({err}); try --headless", file=sys.stderr)
+        return 2
+    except modes.NoDisplay as err:
+        print(f"cslam-game: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

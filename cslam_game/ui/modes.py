@@ -6,6 +6,10 @@ thread or the caller) and where the frames go differ.
 
 from __future__ import annotations
 
+import os
+import signal
+import sys
+
 import pygame
 
 from ..config import SimConfig
@@ -16,10 +20,36 @@ QUIET_FRAMES = 30
 RECORD_DT = 0.25  #: seconds of game time per recorded step (how long highlights last in a GIF)
 
 
+class NoDisplay(Exception):
+    """No display to open a window on (SDL would fall back to drawing off screen)."""
+
+
+NO_DISPLAY = (
+    "no display available (DISPLAY is not set or cannot be opened); "
+    "use --headless with --screenshot or --record"
+)
+#: SDL's drivers that show nothing: chosen on purpose (SDL_VIDEODRIVER), they are fine
+INVISIBLE = ("offscreen", "dummy")
+
+
+def check_display() -> None:
+    """Refuse to run a window nobody can see (SDL silently falls back to ``offscreen``)."""
+    asked = os.environ.get("SDL_VIDEODRIVER", "")
+    if not asked and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        if sys.platform.startswith("linux"):  # elsewhere SDL has native displays
+            raise NoDisplay(NO_DISPLAY)
+    pygame.display.init()
+    driver = pygame.display.get_driver()
+    if driver in INVISIBLE and asked != driver:
+        pygame.display.quit()
+        raise NoDisplay(NO_DISPLAY)
+
+
 def run_window(config: SimConfig, size: tuple[int, int], fps_cap: int = 60) -> int:
     """The interactive window; returns when the user quits."""
     from .app import App
 
+    check_display()
     app = App(config, size, threaded=True)
     try:
         run_loop(app, fps_cap)
@@ -68,6 +98,7 @@ def run_headless(
     app = App(config, size, resizable=False)
     app.autoplay, app.paused = False, False
     recorder = GifRecorder(record, frame_ms) if record else None
+    stop = signal.signal(signal.SIGTERM, _terminate)  # SDL's own handler would only queue it
     try:
         app.update(0.0)
         if recorder:
@@ -89,10 +120,22 @@ def run_headless(
                 f"step {app.snapshot.step}, {app.state_word()}; "
                 "nothing saved (use --screenshot or --record)"
             )
+    except Terminated:
+        print("cslam-game: stopped (SIGTERM); nothing saved", file=sys.stderr)
+        return 143
     finally:
+        signal.signal(signal.SIGTERM, stop)
         app.close()
         pygame.quit()
     return 0
+
+
+class Terminated(Exception):
+    """SIGTERM arrived while stepping headless."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
 
 
 def save_png(surface: pygame.Surface, path: str) -> None:
