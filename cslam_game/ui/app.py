@@ -92,17 +92,22 @@ class App(Controller):
         self.manager.draw_ui(target)
         if self.banner:
             hud.draw_banner(
-                target,
-                pygame.Rect(layout.SIDEBAR_W, 0, lay.size[0] - layout.SIDEBAR_W, lay.status.y),
-                self.text,
-                self.banner.message,
-                self.banner.error,
+                target, self.banner_area(lay), self.text, self.banner.message, self.banner.error
             )
-        if self.show_hint and not self.help:
-            hud.draw_hint(target, lay.true_map, self.text, self.hint_lines(), self.robot_rects())
+        if self.show_hint and not self.help and self.inspector.pair is None:
+            keep_clear = self.robot_rects() + ([self.banner_rect(lay)] if self.banner else [])
+            hud.draw_hint(target, lay.true_map, self.text, self.hint_lines(), keep_clear)
         if self.help:
             hud.draw_help(target, self.text, controls.help_rows())
         return target
+
+    @staticmethod
+    def banner_area(lay: layout.Layout) -> pygame.Rect:
+        return pygame.Rect(layout.SIDEBAR_W, 0, lay.size[0] - layout.SIDEBAR_W, lay.status.y)
+
+    def banner_rect(self, lay: layout.Layout) -> pygame.Rect:
+        """Where the banner's bar is drawn (the hint keeps clear of it)."""
+        return hud.banner_bar(self.banner_area(lay))
 
     def _draw_inspector(self, target: pygame.Surface, lay: layout.Layout) -> None:
         got = self.inspector.result(self.snapshot)

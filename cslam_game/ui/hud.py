@@ -243,12 +243,17 @@ def draw_help(target: pygame.Surface, text: Text, rows: list[tuple[str, str]]) -
         y += 24
 
 
+def banner_bar(rect: pygame.Rect) -> pygame.Rect:
+    """The banner's bar along the foot of ``rect``."""
+    return pygame.Rect(rect.x, rect.bottom - 28, rect.width, 28)
+
+
 def draw_banner(
     target: pygame.Surface, rect: pygame.Rect, text: Text, message: str, error: bool
 ) -> None:
     """One line across the bottom of ``rect``: red for an error, blue for information."""
     line = text.clipped(message, NORMAL, rect.width - 20)
-    bar = pygame.Rect(rect.x, rect.bottom - 28, rect.width, 28)
+    bar = banner_bar(rect)
     target.fill(palette.BANNER_ERROR if error else palette.BANNER_INFO, bar)
     text.draw(target, line, (bar.x + 10, bar.y + 6), NORMAL)
 
