@@ -226,3 +226,22 @@ def test_a_window_without_a_display_says_so_and_exits_2(tmp_path):
     )  # fmt: skip
     assert result.returncode == 2, result.stderr
     assert "no display" in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_paused_and_idle_the_loop_stops_drawing():
+    """Paused, no input: after QUIET_FRAMES nothing changes, so nothing is drawn again."""
+    from cslam_game.config import SimConfig
+    from cslam_game.ui.app import App
+    from cslam_game.ui.modes import IDLE_FPS, QUIET_FRAMES, run_loop
+
+    app = App(SimConfig(map="map1"), (800, 500), threaded=True)
+    try:
+        app.banner = None
+        frames = run_loop(app, 60, seconds=3.0)
+        assert frames < 2 * QUIET_FRAMES  # the first frames and changes, then none (60 fps: 180)
+        app.step_once()  # a change is drawn at once
+        more = run_loop(app, 60, seconds=1.0)
+        assert 1 <= more < 2 * QUIET_FRAMES
+        assert IDLE_FPS <= 20
+    finally:
+        app.close()

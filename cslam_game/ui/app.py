@@ -123,6 +123,26 @@ class App(Controller):
             target, rect, self.text, self.tiles, got, a_map, scale
         )
 
+    def frame_key(self) -> tuple:
+        """What the picture depends on besides the widgets: unchanged, the frame need not be
+        drawn again (paused and idle, the window then costs next to nothing)."""
+        return (
+            id(self.snapshot),
+            self.cursor,
+            self.paused,
+            self.speed_index,
+            id(self.banner),
+            len(self.log),
+            self.log.scroll,
+            self.help,
+            self.inspector.pair,
+            self.place_next,
+            self.pause_at_merge,
+            self.stats.version,
+            tuple(id(f) for f in self.flashes),
+            self.screen.get_size(),
+        )
+
     def overlays_shown(self) -> bool:
         """Something drawn over several regions (help, hint, banner) or a text field is active."""
         return (

@@ -17,6 +17,8 @@ from ..errors import CslamError
 
 #: after this many frames without input only the live regions are sent to the display
 QUIET_FRAMES = 30
+#: frames a second while nothing changes (input is still read this often)
+IDLE_FPS = 20
 RECORD_DT = 0.25  #: seconds of game time per recorded step (how long highlights last in a GIF)
 
 
@@ -60,18 +62,31 @@ def run_window(config: SimConfig, size: tuple[int, int], fps_cap: int = 60) -> i
 
 
 def run_loop(app, fps_cap: int, seconds: float | None = None, on_frame=None) -> int:
-    """Events, update, draw, flip until quit (or ``seconds`` pass); returns frames drawn."""
+    """Events, update, draw, flip until quit (or ``seconds`` pass); returns frames drawn.
+
+    A frame whose picture cannot have changed (no input, same ``frame_key``, no text
+    field active) is not drawn, and the loop then ticks at IDLE_FPS: paused and idle the
+    game uses next to no CPU.
+    """
     clock = pygame.time.Clock()
     frames, elapsed, quiet = 0, 0.0, 0
+    last_key = None
     while app.running and (seconds is None or elapsed < seconds):
-        dt = clock.tick(fps_cap) / 1000.0
+        idle = quiet >= QUIET_FRAMES and not app.typing()
+        cap = min(fps_cap, IDLE_FPS) if idle and fps_cap else (IDLE_FPS if idle else fps_cap)
+        dt = clock.tick(cap) / 1000.0
         elapsed += dt
         events = pygame.event.get()
         for event in events:
             app.handle_event(event)
-        quiet = 0 if events else quiet + 1
-        app.fps = clock.get_fps()
+        app.fps = clock.get_fps() if not idle else app.fps
         app.update(min(dt, 0.25))
+        key = app.frame_key()
+        changed = key != last_key
+        last_key = key
+        quiet = 0 if events or changed else quiet + 1
+        if quiet >= QUIET_FRAMES and not changed and not app.typing():
+            continue  # nothing new to show
         app.draw()
         if quiet < QUIET_FRAMES or app.overlays_shown():
             pygame.display.flip()  # widgets may be animating: send the whole window

@@ -57,6 +57,7 @@ class MatchStats:
     def __init__(self) -> None:
         self._values: dict[Pair, tuple[tuple, float]] = {}
         self._ws = 0
+        self.version = 0  #: counts changes of the values (the window redraws on a change)
 
     def refresh(self, shot: Snapshot, budget_s: float | None = None) -> None:
         if shot.ws != self._ws:
@@ -69,6 +70,7 @@ class MatchStats:
             if old is not None and old[0] == stamp:
                 continue
             self._values[(a.key, b.key)] = (stamp, shot_percent(a, b, shot))
+            self.version += 1
             if deadline is not None and time.perf_counter() >= deadline:
                 return
 
@@ -82,6 +84,7 @@ class MatchStats:
 
     def reset(self) -> None:
         self._values.clear()
+        self.version += 1
 
 
 def unmerged(shot: Snapshot) -> list[tuple[MapView, MapView]]:
@@ -141,6 +144,7 @@ class ThreadedStats(MatchStats):
                 value = shot_percent(a, b, shot)
                 with self._lock:
                     self._values[(a.key, b.key)] = (pair_stamp(a, b), value)
+                    self.version += 1
                     if self._closed or self._latest is not shot:
                         break
             else:
