@@ -38,18 +38,14 @@ class App(Controller):
         pygame.font.init()
         flags = pygame.RESIZABLE if resizable else 0
         self.screen = pygame.display.set_mode(size, flags)
-        import pygame_gui
-
-        from .panel import SettingsPanel
-
-        self.manager = pygame_gui.UIManager(size)
-        self.panel = SettingsPanel(self.manager, pygame.Rect(0, 0, layout.SIDEBAR_W, 0), config)
         self.text = Text()
+        self._build_widgets(config)
         self.tiles = render.TileCache()
         self.true_view = TrueMapView(self.tiles, self.text)
         self.panels_view = PanelsView(self.tiles, self.text)
         self.help = False
         self.log_rect = pygame.Rect(0, 0, 0, 0)
+        self.legend_rect = pygame.Rect(0, 0, 0, 0)
         self.inspector = Inspector()
         self.pair_rects: list[tuple[str, pygame.Rect]] = []
         self.inspector_rects: list[pygame.Rect] = []
@@ -57,6 +53,25 @@ class App(Controller):
         self.screenshot_dir = Path(".")
         super().__init__(config, threaded=threaded)
         self._caption()
+
+    def _build_widgets(self, config: SimConfig) -> None:
+        """The settings column for the window's size: fonts and rows scaled with it, rows
+        squeezed in a short window so the column never runs into the status bar."""
+        import pygame_gui
+
+        from .panel import SettingsPanel, row_count
+
+        lay = layout.compute(self.screen.get_size())
+        self.text.set_scale(lay.scale)
+        free = lay.sidebar.height - 20  # the column's pads
+        row_h = max(16, min(round(30 * lay.scale), free // row_count()))
+        font = max(9, min(round(14 * lay.scale), row_h - 10))
+        kinds = ("label", "button", "text_entry_line", "drop_down_menu", "horizontal_slider")
+        theme = {k: {"font": {"name": "noto_sans", "size": str(font)}} for k in kinds}
+        self.manager = pygame_gui.UIManager(self.screen.get_size(), theme)
+        rect = pygame.Rect(0, 0, lay.sidebar.width, 0)
+        label_w = round(104 * font / 14)  # "guard overlap" fits at any scale
+        self.panel = SettingsPanel(self.manager, rect, config, row_h, label_w)
 
     def update(self, dt: float) -> None:
         super().update(dt)
@@ -80,12 +95,12 @@ class App(Controller):
         shot, flashes, refusals = self.snapshot, self.shown_flashes(), self.shown_refusals()
         self.true_view.draw(target, lay.true_map, shot, flashes, self.history.lengths, refusals)
         self.panels_view.draw(target, lay.panels, shot, flashes, refusals)
-        side = lay.sidebar.inflate(-2 * layout.GAP, 0)
-        legend = pygame.Rect(side.x, self.panel.bottom, side.width, 0)
-        below = hud.draw_legend(target, legend, self.text, len(shot.robots))
-        log_rect = pygame.Rect(side.x, below + 6, side.width, lay.status.y - below - 12)
-        self.log_rect = log_rect
-        hud.draw_log(target, log_rect, self.text, self.log.upto(shot.step), self.log.scroll)
+        self.legend_rect, self.log_rect = self.sidebar_rects(lay)
+        if self.legend_rect.height:
+            hud.draw_legend(target, self.legend_rect, self.text, len(shot.robots))
+        if self.log_rect.height:
+            lines = self.log.upto(shot.step)
+            hud.draw_log(target, self.log_rect, self.text, lines, self.log.scroll)
         self.pair_rects = hud.draw_status(target, lay.status, self.text, self.status())
         hud.draw_timeline(target, layout.timeline_rect(lay.status), self.timeline())
         self._draw_inspector(target, lay)
@@ -101,13 +116,27 @@ class App(Controller):
             hud.draw_help(target, self.text, controls.help_rows())
         return target
 
+    def sidebar_rects(self, lay: layout.Layout) -> tuple[pygame.Rect, pygame.Rect]:
+        """The legend and the log below the settings; each empty where it does not fit."""
+        side = lay.sidebar.inflate(-2 * layout.GAP, 0)
+        top, bottom = self.panel.bottom, lay.status.y - self.text.px(6)
+        need = hud.legend_height(self.text, side.width, len(self.snapshot.robots))
+        legend = pygame.Rect(side.x, top, side.width, 0)
+        if top + need <= bottom:
+            legend.height = need
+            top = legend.bottom + self.text.px(6)
+        log = pygame.Rect(side.x, top, side.width, max(bottom - top, 0))
+        if log.height < 3 * self.text.line(hud.SMALL):
+            log.height = 0  # not even a title and two lines
+        return legend, log
+
     @staticmethod
     def banner_area(lay: layout.Layout) -> pygame.Rect:
-        return pygame.Rect(layout.SIDEBAR_W, 0, lay.size[0] - layout.SIDEBAR_W, lay.status.y)
+        return pygame.Rect(lay.sidebar.right, 0, lay.size[0] - lay.sidebar.right, lay.status.y)
 
     def banner_rect(self, lay: layout.Layout) -> pygame.Rect:
         """Where the banner's bar is drawn (the hint keeps clear of it)."""
-        return hud.banner_bar(self.banner_area(lay))
+        return hud.banner_box(self.banner_area(lay), self.text, self.banner.message)
 
     def _draw_inspector(self, target: pygame.Surface, lay: layout.Layout) -> None:
         got = self.inspector.result(self.snapshot)
@@ -157,7 +186,7 @@ class App(Controller):
         """The regions that change while a run plays: maps, status bar, legend and log."""
         lay = self.layout
         below = self.panel.bottom
-        side = pygame.Rect(0, below, layout.SIDEBAR_W, lay.status.y - below)
+        side = pygame.Rect(0, below, lay.sidebar.width, max(lay.status.y - below, 0))
         return [lay.true_map, lay.panels, lay.status, side]
 
     @property
@@ -222,7 +251,7 @@ class App(Controller):
     def panel_geometry(
         self, area: pygame.Rect, entries: list[Entry]
     ) -> tuple[list[pygame.Rect], int]:
-        return panels_view.geometry(area, entries)
+        return panels_view.geometry(area, entries, self.panels_view.label_h)
 
     # -- commands the window adds -----------------------------------------------------
 
@@ -313,10 +342,13 @@ class App(Controller):
         return path
 
     def resize(self, size: tuple[int, int]) -> None:
+        """A new window size: the settings column is built again at its scale (its
+        widgets show the run's settings)."""
         surface = pygame.display.get_surface()
         if surface is not None:
             self.screen = surface
-        self.manager.set_window_resolution(self.screen.get_size())
+        self.panels_view.clear()
+        self._build_widgets(self.config)
 
     def wheel(self, pos: tuple[int, int], lines: int) -> None:
         """The mouse wheel over the log scrolls it (up: older lines)."""

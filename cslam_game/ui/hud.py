@@ -18,16 +18,35 @@ SMALL, NORMAL, LARGE = 16, 20, 28
 
 
 class Text:
-    """Fonts by size and a bounded cache of rendered strings."""
+    """Fonts by size and a bounded cache of rendered strings.
 
-    def __init__(self) -> None:
+    Sizes are given at 1280x800 (SMALL, NORMAL, LARGE); ``scale`` (set from the window's
+    size) multiplies them, so text stays readable on large screens.
+    """
+
+    def __init__(self, scale: float = 1.0) -> None:
         self._fonts: dict[int, pygame.font.Font] = {}
         self._cache: dict[tuple, pygame.Surface] = {}
+        self.scale = scale
+
+    def set_scale(self, scale: float) -> None:
+        if scale != self.scale:
+            self.scale = scale
+            self._fonts.clear()
+            self._cache.clear()
+
+    def px(self, value: float) -> int:
+        """A length given at 1280x800, at the current scale."""
+        return round(value * self.scale)
+
+    def line(self, size: int = NORMAL) -> int:
+        """The height of a line of text of ``size``."""
+        return self.font(size).get_height()
 
     def font(self, size: int) -> pygame.font.Font:
         font = self._fonts.get(size)
         if font is None:
-            font = self._fonts[size] = pygame.font.Font(None, size)
+            font = self._fonts[size] = pygame.font.Font(None, round(size * self.scale))
         return font
 
     def render(self, text: str, size: int = NORMAL, colour=palette.TEXT) -> pygame.Surface:
@@ -87,7 +106,8 @@ _STATE_COLOUR = {"running": palette.RUNNING, "paused": palette.PAUSED, "finished
 def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status) -> list:
     """The status bar's two lines; returns the best-match entries' (name, rect)."""
     target.fill(palette.PANEL_BG, rect)
-    x, y = rect.x + 10, rect.y + 5
+    x, y = rect.x + 10, rect.y + text.px(5)
+    second = y + text.line(NORMAL) + text.px(2)
     parts = [
         (f"step {s.step}", palette.TEXT),
         (s.state, _STATE_COLOUR.get(s.state, palette.TEXT)),
@@ -104,15 +124,19 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
     for label, colour in parts:
         if not label:
             continue
-        x = text.draw(target, label, (x, y), NORMAL, colour).right + 18
+        width = text.width(label, NORMAL)
+        if x + width > rect.right - 10:
+            break  # the rest would run off the bar (the title and help hint go first)
+        x = text.draw(target, label, (x, y), NORMAL, colour).right + text.px(18)
     if s.ending:
         colour = palette.FINISHED if s.ending.startswith("success") else palette.MATCH_WRONG
         text.draw(
-            target, text.clipped(s.ending, SMALL, rect.width - 20), (rect.x + 10, y + 21),
+            target, text.clipped(s.ending, SMALL, rect.width - 20), (rect.x + 10, second),
             SMALL, colour,
         )  # fmt: skip
         return []
-    return draw_pairs(target, pygame.Rect(rect.x + 10, y + 21, rect.width - 20, 16), text, s)
+    line = pygame.Rect(rect.x + 10, second, rect.width - 20, text.line(SMALL))
+    return draw_pairs(target, line, text, s)
 
 
 def draw_pairs(target: pygame.Surface, line: pygame.Rect, text: Text, s: Status) -> list:
@@ -128,12 +152,12 @@ def draw_pairs(target: pygame.Surface, line: pygame.Rect, text: Text, s: Status)
     for name, p in shown:
         label = f"{name} {p:.0f}%"
         w = text.width(label, SMALL)
-        if x + w > line.right - 40:
+        if x + w > line.right - text.px(40):
             text.draw(target, "…", (x, line.y), SMALL, palette.TEXT_DIM)
             return hits
         colour = palette.TEXT if p >= s.ap else palette.TEXT_DIM
         hits.append((name, text.draw(target, label, (x, line.y), SMALL, colour)))
-        x += w + 12
+        x += w + text.px(12)
     rest = _pairs_text([(n, p) for n, p in s.pairs if p is None or p < 0])
     if rest != "all robots share one map":
         text.draw(target, text.clipped(rest, SMALL, max(line.right - x, 0)), (x, line.y), SMALL,
@@ -183,29 +207,41 @@ def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: i
     The marks share two lines, so the log below keeps its room in small windows;
     the merge guard's state is in the status bar, beside what it undid.
     """
+    row = text.line(SMALL)
     y = rect.y
     text.draw(target, "legend", (rect.x, y), SMALL, palette.TEXT_DIM)
-    y += 16
+    y += row
+    chip_w, chip_h = text.px(14), max(row - 5, 6)
     for label, colour in LEGEND:
-        chip = pygame.Rect(rect.x, y + 2, 14, 11)
+        chip = pygame.Rect(rect.x, y + 2, chip_w, chip_h)
         target.fill(palette.OUTLINE, chip.inflate(2, 2))
         target.fill(colour, chip)
-        text.draw(target, label, (rect.x + 20, y), SMALL)
-        y += 16
-    text.draw(target, "robots: disc, nose = heading, line = trail,", (rect.x, y), SMALL)
-    text.draw(target, "X = start of the frame, corners = target", (rect.x, y + 14), SMALL)
-    y += 32
+        x = chip.right + text.px(6)
+        text.draw(target, text.clipped(label, SMALL, rect.right - x), (x, y), SMALL)
+        y += row
+    for note in ("robots: disc, nose = heading, line = trail,", "X = start, corners = target"):
+        text.draw(target, text.clipped(note, SMALL, rect.width), (rect.x, y), SMALL)
+        y += row
     x = rect.x
     for k in range(robots):
         label = text.render(str(k + 1), SMALL, palette.OUTLINE)
-        chip = pygame.Rect(x, y, max(16, label.get_width() + 4), 14)
+        chip = pygame.Rect(x, y, max(text.px(16), label.get_width() + 4), row - 2)
         if chip.right > rect.right:
-            x, y = rect.x, y + 17
+            x, y = rect.x, y + row + 1
             chip.topleft = (x, y)
         target.fill(palette.robot_colour(k), chip)
         target.blit(label, label.get_rect(center=chip.center))
         x = chip.right + 3
-    return y + 18
+    return y + row + 2
+
+
+def legend_height(text: Text, width: int, robots: int) -> int:
+    """How tall ``draw_legend`` draws (the app leaves it out where it does not fit)."""
+    row = text.line(SMALL)
+    chip = max(text.px(16), text.width("16", SMALL) + 4) + 3
+    per_line = max(1, (width + 3) // chip)
+    chip_rows = -(-robots // per_line)
+    return row * (1 + len(LEGEND) + 2) + chip_rows * (row + 1) + 2
 
 
 def draw_log(
@@ -215,47 +251,87 @@ def draw_log(
     lines: list[tuple[str, tuple]],
     scroll: int = 0,
 ) -> None:
-    """The newest lines that fit (``scroll`` lines further up), oldest at the top."""
-    fit = max(0, (rect.height - 16) // 15)
-    end = max(len(lines) - scroll, min(fit, len(lines)))
-    title = "log" if end == len(lines) else f"log (scrolled {len(lines) - end} up)"
+    """The newest lines that fit (``scroll`` lines further up), oldest at the top.
+
+    A line too long for the column wraps onto the next (indented), never cut off.
+    """
+    row = text.line(SMALL) - 1
+    fit = max(0, (rect.height - row - 1) // row)
+    wrapped: list[tuple[str, tuple]] = []
+    for line, colour in lines:
+        for k, part in enumerate(wrap_words(text, line, SMALL, rect.width, text.px(10))):
+            wrapped.append((("  " if k else "") + part, colour))
+    end = max(len(wrapped) - scroll, min(fit, len(wrapped)))
+    title = "log" if end == len(wrapped) else f"log (scrolled {len(wrapped) - end} up)"
     text.draw(target, title, (rect.x, rect.y), SMALL, palette.TEXT_DIM)
-    y = rect.y + 16
-    for line, colour in lines[max(0, end - fit) : end] if fit else []:
-        text.draw(target, text.clipped(line, SMALL, rect.width), (rect.x, y), SMALL, colour)
-        y += 15
+    y = rect.y + row + 1
+    for line, colour in wrapped[max(0, end - fit) : end] if fit else []:
+        text.draw(target, line, (rect.x, y), SMALL, colour)
+        y += row
+
+
+def wrap_words(text: Text, line: str, size: int, width: int, indent: int = 0) -> list[str]:
+    """``line`` on as many lines of ``width`` pixels as it needs (later lines ``indent``
+    narrower); a single word wider than a line is cut with an ellipsis."""
+    out: list[str] = []
+    current = ""
+    for word in line.split(" "):
+        room = width - (indent if out else 0)
+        trial = f"{current} {word}" if current else word
+        if text.width(trial, size) <= room or not current:
+            current = trial
+        else:
+            out.append(current)
+            current = word
+    out.append(current)
+    return [text.clipped(part, size, width - (indent if k else 0)) for k, part in enumerate(out)]
 
 
 def draw_help(target: pygame.Surface, text: Text, rows: list[tuple[str, str]]) -> None:
     """A dimmed box in the middle listing every key."""
     w, h = target.get_size()
-    box = pygame.Rect(0, 0, 460, 60 + 24 * len(rows))
+    row = text.line(NORMAL) + text.px(4)
+    key_w = max(text.width(keys, NORMAL) for keys, _ in rows) + text.px(20)
+    what_w = max(text.width(what, NORMAL) for _, what in rows)
+    box = pygame.Rect(0, 0, min(w - 8, key_w + what_w + text.px(40)), text.px(60) + row * len(rows))
     box.center = (w // 2, h // 2)
     shade = pygame.Surface(box.size, pygame.SRCALPHA)
     shade.fill((10, 12, 16, 235))
     target.blit(shade, box)
     pygame.draw.rect(target, palette.TEXT_DIM, box, 1)
-    text.draw(target, "Keys", (box.x + 20, box.y + 14), LARGE)
-    y = box.y + 46
+    text.draw(target, "Keys", (box.x + text.px(20), box.y + text.px(14)), LARGE)
+    y = box.y + text.px(46)
     for keys, what in rows:
-        text.draw(target, keys, (box.x + 20, y), NORMAL, palette.PAUSED)
-        text.draw(target, what, (box.x + 150, y), NORMAL)
-        y += 24
+        text.draw(target, keys, (box.x + text.px(20), y), NORMAL, palette.PAUSED)
+        x = box.x + text.px(20) + key_w
+        text.draw(target, text.clipped(what, NORMAL, box.right - x - 8), (x, y), NORMAL)
+        y += row
 
 
-def banner_bar(rect: pygame.Rect) -> pygame.Rect:
+def banner_bar(rect: pygame.Rect, text: Text | None = None) -> pygame.Rect:
     """The banner's bar along the foot of ``rect``."""
-    return pygame.Rect(rect.x, rect.bottom - 28, rect.width, 28)
+    h = 28 if text is None else text.line(NORMAL) + text.px(10)
+    return pygame.Rect(rect.x, rect.bottom - h, rect.width, h)
+
+
+def banner_box(rect: pygame.Rect, text: Text, message: str) -> pygame.Rect:
+    """The banner's bar for ``message``: one line, or as many as it wraps to."""
+    bar = banner_bar(rect, text)
+    bar.height *= len(wrap_words(text, message, NORMAL, rect.width - 20))
+    bar.bottom = rect.bottom
+    return bar
 
 
 def draw_banner(
     target: pygame.Surface, rect: pygame.Rect, text: Text, message: str, error: bool
 ) -> None:
     """One line across the bottom of ``rect``: red for an error, blue for information."""
-    line = text.clipped(message, NORMAL, rect.width - 20)
-    bar = banner_bar(rect)
+    lines = wrap_words(text, message, NORMAL, rect.width - 20)
+    bar = banner_box(rect, text, message)
     target.fill(palette.BANNER_ERROR if error else palette.BANNER_INFO, bar)
-    text.draw(target, line, (bar.x + 10, bar.y + 6), NORMAL)
+    y = bar.y + text.px(5)
+    for line in lines:
+        y = text.draw(target, line, (bar.x + 10, y), NORMAL).bottom + text.px(10) - 2
 
 
 def draw_hint(
@@ -264,7 +340,8 @@ def draw_hint(
     """A note over the true map (the start hint): at its foot, else its head, else its
     centre, the first place that covers none of the ``keep_clear`` rects (the robots)."""
     surfaces = [text.render(line, NORMAL) for line in lines]
-    box = pygame.Rect(0, 0, max(s.get_width() for s in surfaces) + 30, 22 * len(lines) + 20)
+    row = text.line(NORMAL) + text.px(2)
+    box = pygame.Rect(0, 0, max(s.get_width() for s in surfaces) + 30, row * len(lines) + 20)
     for place in ("midbottom", "midtop", "center"):
         setattr(box, place, getattr(rect, place))
         if box.collidelist(list(keep_clear)) < 0:
@@ -275,7 +352,7 @@ def draw_hint(
     y = box.y + 10
     for s in surfaces:
         target.blit(s, (box.centerx - s.get_width() // 2, y))
-        y += 22
+        y += row
     return box
 
 

@@ -33,21 +33,28 @@ class Layout:
     true_map: pygame.Rect
     panels: pygame.Rect
     status: pygame.Rect
+    scale: float = 1.0  #: text and widgets, against 1280x800
 
 
 def compute(size: tuple[int, int]) -> Layout:
-    """The rectangles for a window of ``size`` (smaller sizes are laid out as the minimum)."""
+    """The rectangles for a window of ``size`` (smaller sizes are laid out as the minimum).
+
+    The sidebar and the status bar grow with the window (``ui_scale``), so text stays
+    readable at 1920x1080 and 2560x1440.
+    """
     w, h = max(size[0], MIN_WINDOW[0]), max(size[1], MIN_WINDOW[1])
-    body_h = h - STATUS_H
-    sidebar = pygame.Rect(0, 0, SIDEBAR_W, body_h)
-    main = pygame.Rect(SIDEBAR_W, 0, w - SIDEBAR_W, body_h)
+    scale = ui_scale((w, h))
+    side_w, status_h = round(SIDEBAR_W * scale), round(STATUS_H * scale)
+    body_h = h - status_h
+    sidebar = pygame.Rect(0, 0, side_w, body_h)
+    main = pygame.Rect(side_w, 0, w - side_w, body_h)
     half = (main.width - GAP) // 2
     true_map = pygame.Rect(main.x + GAP, GAP, half - GAP, body_h - 2 * GAP)
     panels = pygame.Rect(
         true_map.right + GAP, GAP, main.right - true_map.right - 2 * GAP, body_h - 2 * GAP
     )
-    status = pygame.Rect(0, body_h, w, STATUS_H)
-    return Layout((w, h), sidebar, true_map, panels, status)
+    status = pygame.Rect(0, body_h, w, status_h)
+    return Layout((w, h), sidebar, true_map, panels, status, scale)
 
 
 def grid_cells(
@@ -90,9 +97,9 @@ def fit_tile(box: tuple[int, int], shape: tuple[int, int], max_tile: int = MAX_T
     return max(1, min(max_tile, box[0] // max(cols, 1), box[1] // max(rows, 1)))
 
 
-def map_box(cell: pygame.Rect) -> pygame.Rect:
+def map_box(cell: pygame.Rect, label_h: int = LABEL_H) -> pygame.Rect:
     """The part of a panel cell below its title line, where the map is drawn."""
-    return pygame.Rect(cell.x, cell.y + LABEL_H, cell.width, max(cell.height - LABEL_H, 1))
+    return pygame.Rect(cell.x, cell.y + label_h, cell.width, max(cell.height - label_h, 1))
 
 
 def timeline_rect(status: pygame.Rect) -> pygame.Rect:

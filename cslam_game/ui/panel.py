@@ -76,27 +76,41 @@ def random_map(seed: int) -> WorldMap:
     return mapfile.generate_map(RANDOM_SIZE, RANDOM_FREE, seed)
 
 
+def row_count() -> int:
+    """Rows the column needs: the title, one per shown field, Apply."""
+    return 2 + sum(f.name not in HIDDEN for f in fields(SimConfig))
+
+
 class SettingsPanel:
     """The widgets for one ``SimConfig``; ``build`` reads them back into a new one."""
 
-    def __init__(self, manager: pygame_gui.UIManager, rect: pygame.Rect, config: SimConfig):
+    def __init__(
+        self,
+        manager: pygame_gui.UIManager,
+        rect: pygame.Rect,
+        config: SimConfig,
+        row_h: int = ROW_H,
+        label_w: int = LABEL_W,
+    ):
         self.manager = manager
         self.rect = rect
+        self.row_h, self.label_w = row_h, label_w
         self.widgets: dict[str, object] = {}
         self.labels: dict[str, UILabel] = {}
         self._y = rect.y + PAD
-        UILabel(pygame.Rect(rect.x + PAD, self._y, rect.width - 2 * PAD, 22), "Settings", manager)
-        self._y += 26
+        head = pygame.Rect(rect.x + PAD, self._y, rect.width - 2 * PAD, row_h - 4)
+        UILabel(head, "Settings", manager)
+        self._y += row_h - 4
         self._add_dropdown("map", "map", map_choices(config.map), _map_label(config.map))
         for f in fields(SimConfig):
             if f.name not in HIDDEN and f.name != "map":
                 self._add_field(f.name, getattr(config, f.name), f.default)
         self.apply = UIButton(
-            pygame.Rect(rect.x + PAD, self._y + 4, rect.width - 2 * PAD, 28),
+            pygame.Rect(rect.x + PAD, self._y + 4, rect.width - 2 * PAD, row_h - 2),
             "Apply (restart)",
             manager,
         )
-        self.bottom = self._y + 40
+        self.bottom = self._y + row_h + 10
 
     # -- building -----------------------------------------------------------------
 
@@ -114,10 +128,9 @@ class SettingsPanel:
 
     def _cells(self) -> tuple[pygame.Rect, pygame.Rect]:
         x, y, w = self.rect.x + PAD, self._y, self.rect.width - 2 * PAD
-        self._y += ROW_H
-        return pygame.Rect(x, y, LABEL_W, ROW_H - 4), pygame.Rect(
-            x + LABEL_W, y, w - LABEL_W, ROW_H - 4
-        )
+        h, lw = self.row_h, self.label_w
+        self._y += h
+        return pygame.Rect(x, y, lw, h - 4), pygame.Rect(x + lw, y, w - lw, h - 4)
 
     def _add_slider(self, name: str, spec: SliderSpec, value) -> None:
         label_rect, rect = self._cells()

@@ -30,6 +30,19 @@ def frame_note(turn: int) -> str:
     return f"frame turned {90 * (turn % 4)}°"
 
 
+def ranges(numbers: list[int]) -> str:
+    """``1, 3-6, 9``: robot numbers with runs shortened (a title of 16 robots stays short)."""
+    parts: list[str] = []
+    for n in sorted(numbers):
+        if parts and parts[-1][1] == n - 1:
+            parts[-1] = (parts[-1][0], n)
+        else:
+            parts.append((n, n))
+    return ", ".join(
+        str(a) if a == b else f"{a}, {b}" if b == a + 1 else f"{a}-{b}" for a, b in parts
+    )
+
+
 def entries(shot: Snapshot, flashes: Sequence[MergeEvent]) -> list[Entry]:
     """Live groups and, while a merge is highlighted, the merged-away map, in key order."""
     live = {view.key for view in shot.groups}
@@ -41,12 +54,14 @@ def entries(shot: Snapshot, flashes: Sequence[MergeEvent]) -> list[Entry]:
     return sorted(items, key=lambda e: (e.view.key, e.ghost is not None))
 
 
-def geometry(area: pygame.Rect, items: list[Entry]) -> tuple[list[pygame.Rect], int]:
-    """The panels' cells and the one tile size they share."""
+def geometry(
+    area: pygame.Rect, items: list[Entry], label_h: int = layout.LABEL_H
+) -> tuple[list[pygame.Rect], int]:
+    """The panels' cells and the one tile size they share (``label_h``: the title line)."""
     shapes = [e.view.grid.shape for e in items]
     cells = layout.grid_cells(area, len(items), shapes)
     tile = min(
-        (layout.fit_tile(layout.map_box(c).size, s, 32) for c, s in zip(cells, shapes)),
+        (layout.fit_tile(layout.map_box(c, label_h).size, s, 32) for c, s in zip(cells, shapes)),
         default=1,
     )
     return cells, tile
@@ -58,6 +73,7 @@ class PanelsView:
         self.text = text
         self.painters: dict[tuple, render.MapPainter] = {}
         self._refusals: Sequence[RefusalRecord] = ()
+        self.label_h = layout.LABEL_H
 
     def clear(self) -> None:
         self.painters.clear()
@@ -72,7 +88,8 @@ class PanelsView:
     ) -> None:
         items = entries(shot, flashes)
         self._refusals = refusals
-        cells, tile = geometry(area, items)
+        self.label_h = max(layout.LABEL_H, self.text.line(hud.SMALL) + 2)
+        cells, tile = geometry(area, items, self.label_h)
         used = set()
         for entry, cell in zip(items, cells):
             key = ("ghost" if entry.ghost else "live", entry.view.uid)
@@ -88,7 +105,7 @@ class PanelsView:
         view = entry.view
         target.fill(palette.PANEL_BG, cell)
         self._title(target, cell, entry, shot.headings == "random")
-        box = layout.map_box(cell)
+        box = layout.map_box(cell, self.label_h)
         picture = render.fit_surface(picture, box.size)
         scaled = picture.get_width() != view.grid.shape[1] * tile
         rect = picture.get_rect(center=box.center)
@@ -149,14 +166,20 @@ class PanelsView:
             self.text.draw(target, note, (right, cell.y + 2), hud.SMALL, palette.TEXT_DIM)
             right -= 8
         x = cell.x + 4
-        for index in entry.view.members:
-            chip = pygame.Rect(x, cell.y + 3, 10, 10)
-            target.fill(palette.robot_colour(index), chip)
-            x += 12
-        names = ", ".join(str(m + 1) for m in entry.view.members)
+        side = self.text.px(10)
+        names = ranges([m + 1 for m in entry.view.members])
         plural = "s" if len(entry.view.members) > 1 else ""
+        chips = len(entry.view.members) * (side + 2)
+        if x + chips + self.text.width(f"robot{plural} {names}", hud.SMALL) < right:
+            for index in entry.view.members:  # the colour chips, where they leave room
+                chip = pygame.Rect(x, cell.y + 3, side, side)
+                target.fill(palette.robot_colour(index), chip)
+                x += side + 2
         if entry.ghost:
-            label = f"robot{plural} {names}: merged into {entry.ghost.record.robots[0]}"
+            into = entry.ghost.record.robots[0]
+            label = f"robot{plural} {names}: merged into {into}"
+            if self.text.width(label, hud.SMALL) > right - x - 2:
+                label = f"{names} → {into} (merged)"
             colour = palette.TEXT_DIM
         else:
             label = f"robot{plural} {names}"

@@ -1,0 +1,109 @@
+"""Layout at 640x400, 1280x800, 1920x1080 and 2560x1440: no overlapping regions, widgets in
+their column above the status bar, every text inside a region, text growing with the window."""
+
+from __future__ import annotations
+
+import pygame
+import pytest
+from golden import scenes
+
+from cslam_game.config import SimConfig
+from cslam_game.ui import hud, layout
+
+SIZES = [(640, 400), (1280, 800), (1920, 1080), (2560, 1440)]
+CONFIG = SimConfig(map="map1", robots=16, seed=0)
+
+
+def stepped(size):
+    app = scenes.headless_app(CONFIG, size)
+    app.paused = True
+    app.update(0.0)
+    for _ in range(60):
+        app.step_once()
+        app.update(0.3)
+    return app
+
+
+def record_text(app) -> list[pygame.Rect]:
+    """Every text drawn by the game (not the widgets), as screen rectangles."""
+    drawn: list[pygame.Rect] = []
+    original = app.text.draw
+
+    def draw(target, text, pos, size=hud.NORMAL, colour=(0, 0, 0)):
+        rect = original(target, text, pos, size, colour)
+        if target is app.screen:
+            drawn.append(rect)
+        return rect
+
+    app.text.draw = draw
+    app.draw()
+    app.text.draw = original
+    return drawn
+
+
+@pytest.mark.parametrize("size", SIZES)
+def test_regions_do_not_overlap_and_text_stays_inside(size):
+    app = stepped(size)
+    try:
+        lay = app.layout
+        texts = record_text(app)
+        settings = pygame.Rect(0, 0, lay.sidebar.width, app.panel.bottom)
+        regions = {
+            "settings": settings,
+            "legend": app.legend_rect,
+            "log": app.log_rect,
+            "true map": lay.true_map,
+            "panels": lay.panels,
+            "status": lay.status,
+        }
+        shown = {k: r for k, r in regions.items() if r.width and r.height}
+        names = list(shown)
+        for i, a in enumerate(names):
+            assert pygame.Rect((0, 0), size).contains(shown[a]), a
+            for b in names[i + 1 :]:
+                assert not shown[a].colliderect(shown[b]), f"{a} overlaps {b} at {size}"
+        assert settings.bottom <= lay.status.y  # the column never runs into the status bar
+        widgets = [*app.panel.widgets.values(), *app.panel.labels.values(), app.panel.apply]
+        for widget in widgets:
+            assert settings.contains(widget.rect), (widget, size)
+        boxes = list(shown.values())
+        for rect in texts:
+            assert any(box.contains(rect) for box in boxes), f"text at {rect} outside, {size}"
+        log_lines = [r for r in texts if app.log_rect.contains(r)]
+        if app.log_rect.height:
+            assert log_lines and all(r.right <= app.log_rect.right for r in log_lines)
+    finally:
+        app.close()
+
+
+def test_text_and_widgets_grow_with_the_window():
+    heights = {}
+    for size in ((1280, 800), (2560, 1440)):
+        app = stepped(size)
+        try:
+            heights[size] = (app.text.line(hud.SMALL), app.panel.row_h, app.layout.status.height)
+        finally:
+            app.close()
+    small, big = heights[(1280, 800)], heights[(2560, 1440)]
+    assert all(b >= 1.6 * s for s, b in zip(small, big))  # 1440 / 800 = 1.8
+    assert layout.ui_scale((2560, 1440)) == 1.8
+
+
+def test_long_log_lines_wrap_instead_of_being_cut():
+    app = stepped((1280, 800))
+    try:
+        long = "step 99: 1,2,3,4,5,6,7,8 + 9,10,11,12,13,14,15,16 at 100 %: refused, 85 cells"
+        app.add_log(long)
+        drawn: list[str] = []
+        original = app.text.draw
+
+        def draw(target, text, pos, size=hud.NORMAL, colour=(0, 0, 0)):
+            drawn.append(text)
+            return original(target, text, pos, size, colour)
+
+        app.text.draw = draw
+        app.draw()
+        joined = " ".join(t.strip() for t in drawn)
+        assert long in joined and "…" not in joined.split("step 99")[1]
+    finally:
+        app.close()
