@@ -211,7 +211,8 @@ class Controller:
 
     def _on_merge(self, event: MergeEvent) -> None:
         self.flashes.append(Flash(event, self.now + FLASH_S))
-        self.log.add(*gamelog.merge_line(event.record), step=event.record.step)
+        number = merge_number(self.runner.snapshot, event)
+        self.log.add(*gamelog.merge_line(event.record, number), step=event.record.step)
 
     def _log_undone(self) -> None:
         """One line per merge the guard undid since the last look, in the "wrong" colour."""
@@ -373,3 +374,11 @@ class Controller:
         self.runner.close()
         if isinstance(self.stats, ThreadedStats):
             self.stats.close()
+
+
+def merge_number(shot: Snapshot, event: MergeEvent) -> int | None:
+    """A merge's number (1 = the run's first), drawn on its matched windows and in the log."""
+    for k in range(len(shot.merges) - 1, -1, -1):
+        if shot.merges[k] is event.record:
+            return k + 1
+    return None

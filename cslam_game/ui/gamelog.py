@@ -80,12 +80,14 @@ def members_text(rec: MergeRecord) -> tuple[str, str]:
     return a, b
 
 
-def merge_line(rec: MergeRecord) -> tuple[str, Colour]:
-    """``step 37: 1 + 3 at 80%, correct`` (or WRONG, in the wrong-merge colour)."""
+def merge_line(rec: MergeRecord, number: int | None = None) -> tuple[str, Colour]:
+    """``#2 step 37: 1 + 3 at 80%, correct`` (or WRONG, in the wrong-merge colour); the
+    number is the one on the merge's matched windows."""
     a, b = members_text(rec)
     verdict = "correct" if rec.correct else "WRONG"
     colour = palette.TEXT if rec.correct else palette.MATCH_WRONG
-    return f"step {rec.step}: {a} + {b} at {rec.percent:.0f}%, {verdict}", colour
+    head = f"#{number} " if number is not None else ""
+    return f"{head}step {rec.step}: {a} + {b} at {rec.percent:.0f}%, {verdict}", colour
 
 
 def undone_line(rec: MergeRecord, step: int) -> tuple[str, Colour]:

@@ -52,10 +52,19 @@ SLIDERS = {
 }
 
 
+#: communication ranges offered, in the CLI's words (``none``: unlimited, the thesis)
+COMM_RANGES = ["none", "0", "2", "4", "6", "8", "10", "15", "20", "30"]
+HEADINGS = ["north", "random"]
+
+
 def choices_for(name: str) -> list[str] | None:
     """Drop-down choices of a field, read from the core (None: not a choice field)."""
     if name == "strategy":
         return list(planning.STRATEGIES)
+    if name == "headings":
+        return list(HEADINGS)
+    if name == "comm_range":
+        return list(COMM_RANGES)
     if name == "landmarks":
         return sorted(landmarks.TABLES)
     return None
@@ -118,7 +127,11 @@ class SettingsPanel:
         if name in SLIDERS:
             self._add_slider(name, SLIDERS[name], value)
         elif choices_for(name) is not None:
-            self._add_dropdown(name, name, choices_for(name), str(value))
+            options = choices_for(name)
+            shown = _choice_label(name, value)
+            if shown not in options:  # a value from the command line the list lacks
+                options.append(shown)
+            self._add_dropdown(name, name.replace("_", " "), options, shown)
         elif isinstance(default, bool):
             self._add_dropdown(
                 name, name.replace("_", " "), ["on", "off"], "on" if value else "off"
@@ -188,6 +201,8 @@ class SettingsPanel:
         """Make the widgets show ``config`` (after a restart by key, click or code)."""
         for name in self.widgets:
             value = _map_label(config.map) if name == "map" else getattr(config, name)
+            if choices_for(name) is not None:
+                value = _choice_label(name, value)
             if isinstance(value, bool):
                 value = "on" if value else "off"
             value = "" if value is None else value
@@ -235,6 +250,11 @@ def same_map(a: object, b: object) -> bool:
     return str(a) == str(b)
 
 
+def _choice_label(name: str, value) -> str:
+    """A choice field's value as its drop-down shows it (``none`` for no limit)."""
+    return "none" if value is None else str(value)
+
+
 def _map_label(current: object) -> str:
     return RANDOM if isinstance(current, WorldMap) else str(current)
 
@@ -245,6 +265,8 @@ def _parse(name: str, text, default):
         return text
     if isinstance(default, bool):
         return text == "on"
+    if name == "comm_range":
+        return None if text == "none" else int(text)
     if choices_for(name) is not None:
         return text
     if text == "" or text.lower() in ("auto", "none"):

@@ -124,17 +124,28 @@ class PanelsView:
         for event in flashes:
             rec = event.record
             colour = palette.MATCH_OK if rec.correct else palette.MATCH_WRONG
+            window = None
             if entry.ghost is event:  # B's map in its own frame, unturned
                 window = view.index_of(event.b_window_own(shot.ws))
-                render.draw_window(target, window, shot.ws, tile, colour, at)
             elif entry.ghost is None and view.key == rec.robots[0] - 1:
-                render.draw_window(target, view.index_of(rec.window_a), shot.ws, tile, colour, at)
+                window = view.index_of(rec.window_a)
+            if window is not None:
+                render.draw_window(target, window, shot.ws, tile, colour, at)
+                number = self._number(shot, event, colour)
+                if number is not None:
+                    render.draw_number(target, number, window, tile, at)
         if entry.ghost is None:
             for rec in self._refusals:
                 for cell in conflicts.panel_cells(rec, view):
                     if inside(cell, view.grid.shape):
                         render.draw_conflict(target, cell, tile, at)
             self._robots(target, view, tile, at, shot)
+
+    def _number(self, shot: Snapshot, event: MergeEvent, colour):
+        from .controller import merge_number
+
+        number = merge_number(shot, event)
+        return None if number is None else self.text.render(f"#{number}", hud.SMALL, colour)
 
     @staticmethod
     def _robots(target, view: MapView, tile: int, at, shot: Snapshot) -> None:

@@ -234,10 +234,10 @@ def draw_robot(
     """
     cx, cy = cell_centre(cell, tile)
     cx, cy = cx + offset[0], cy + offset[1]
-    radius = max(3, int(tile * 0.4))
+    radius = max(4, int(tile * 0.4))  # at least a 9-pixel disc with its nose
     pygame.draw.circle(surface, palette.OUTLINE, (cx, cy), radius + 1)
     pygame.draw.circle(surface, colour, (cx, cy), radius)
-    if radius >= 5:
+    if radius >= 4:
         dr, dc = DIRECTIONS[heading]
         nose = (cx + round(dc * radius * 0.6), cy + round(dr * radius * 0.6))
         pygame.draw.circle(surface, palette.OUTLINE, nose, max(1, radius // 3))
@@ -331,3 +331,24 @@ def draw_conflict(surface: pygame.Surface, cell: tuple[int, int], tile: int, off
     pygame.draw.rect(surface, palette.REFUSED, rect.inflate(-2, -2), width)
     if tile >= 6:
         pygame.draw.line(surface, palette.REFUSED, rect.bottomleft, rect.topright, width)
+
+
+def draw_number(
+    surface: pygame.Surface, label: pygame.Surface, top_left: tuple[int, int], tile: int, offset
+) -> None:
+    """A merge's number on a dark chip just inside its matched window's top-left corner."""
+    x, y = top_left[1] * tile + offset[0], top_left[0] * tile + offset[1]
+    box = label.get_rect(topleft=(x + 2, y + 2))
+    surface.fill(palette.OUTLINE, box.inflate(4, 0))
+    surface.blit(label, box)
+
+
+def draw_robot_number(
+    surface: pygame.Surface, label: pygame.Surface, cell: tuple[int, int], tile: int, offset
+) -> None:
+    """The robot's number beside its disc (up and right), so robots differ beyond colour."""
+    cx, cy = cell_centre(cell, tile)
+    radius = max(4, int(tile * 0.4))
+    box = label.get_rect(bottomleft=(cx + offset[0] + radius - 1, cy + offset[1] - radius + 3))
+    surface.fill(palette.OUTLINE, box.inflate(2, 0))
+    surface.blit(label, box)

@@ -60,8 +60,11 @@ class TrueMapView:
         target.set_clip(rect.clip(clip))
         for event in flashes:
             colour = palette.MATCH_OK if event.record.correct else palette.MATCH_WRONG
+            number = self.number_label(shot, event, colour)
             for top_left in event.true_windows(shot.ws):
                 render.draw_window(target, top_left, shot.ws, tile, colour, at)
+                if number is not None:
+                    render.draw_number(target, number, top_left, tile, at)
         for rec in refusals:
             for cell in conflicts.true_cells(rec, shot.groups):
                 if inside(cell, shot.world.shape):
@@ -75,11 +78,22 @@ class TrueMapView:
             cell = robot.true_target()
             if cell is not None and inside(cell, shot.world.shape):
                 render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
+        for robot in shot.robots:  # numbers first: a disc is never hidden by a number
+            colour = palette.robot_colour(robot.index)
+            label = self.text.render(str(robot.index + 1), hud.SMALL, colour)
+            render.draw_robot_number(target, label, robot.pos, tile, at)
         for robot in shot.robots:
             colour = palette.robot_colour(robot.index)
             render.draw_robot(target, robot.pos, tile, colour, robot.true_heading, at)
         self._draw_shared_cells(target, shot, tile, at)
         target.set_clip(clip)
+
+    def number_label(self, shot: Snapshot, event: MergeEvent, colour):
+        """The merge's number as a picture (None: not in the snapshot's merges)."""
+        from .controller import merge_number
+
+        number = merge_number(shot, event)
+        return None if number is None else self.text.render(f"#{number}", hud.SMALL, colour)
 
     def _draw_shared_cells(self, target: pygame.Surface, shot: Snapshot, tile: int, at) -> None:
         """How many robots stand on a cell they share (only the last one drawn shows)."""
