@@ -30,6 +30,9 @@ from cslam_game.ui.app import App  # noqa: E402
 from cslam_game.ui.controller import SPEEDS  # noqa: E402
 from cslam_game.ui.modes import run_loop  # noqa: E402
 
+#: the window's default frame cap (cslam-game --fps); 0 measures uncapped
+FPS_CAP = 60
+
 SCENES = (
     ("maze121, 16 robots", SimConfig(map="maze121", robots=16, seed=0), 30),
     ("maze121, 32 robots (issue 6)", SimConfig(map="maze121", robots=32, seed=0), 20),
@@ -54,9 +57,9 @@ def bench(config: SimConfig, size: tuple[int, int], seconds: float) -> tuple[flo
             app.new_starts()
 
     try:
-        run_loop(app, 0, 1.0, on_frame)  # warm the caches
+        run_loop(app, FPS_CAP, 1.0, on_frame)  # warm the caches
         t0 = time.perf_counter()
-        frames = run_loop(app, 0, seconds, on_frame)
+        frames = run_loop(app, FPS_CAP, seconds, on_frame)
         elapsed = time.perf_counter() - t0
     finally:
         app.close()

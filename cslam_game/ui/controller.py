@@ -27,6 +27,9 @@ FLASH_S = 2.5  #: how long a merge's matched windows stay highlighted while runn
 #: a still picture highlights the merges of this many steps up to the shown one, so the
 #: picture of a step is the same reached forward or backward (DECISIONS, time travel)
 FLASH_STEPS = 10
+#: refusals whose cells a picture marks at most (the newest): a large swarm refuses
+#: hundreds of alignments a step, and marking them all would bury the maps
+MAX_MARKED = 6
 BANNER_S = 6.0
 FRAME_BUDGET_S = 0.012  #: stepping time per frame when stepping in the caller
 #: the status bar's best-match percentages are refreshed at most this often (they are costly)
@@ -146,7 +149,7 @@ class Controller:
         shot = self.snapshot
         out = []
         for rec in reversed(shot.refusals):
-            if rec.step <= shot.step - FLASH_STEPS:
+            if rec.step <= shot.step - FLASH_STEPS or len(out) == MAX_MARKED:
                 break
             out.append(rec)
         return out[::-1]

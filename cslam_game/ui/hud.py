@@ -27,6 +27,7 @@ class Text:
     def __init__(self, scale: float = 1.0) -> None:
         self._fonts: dict[int, pygame.font.Font] = {}
         self._cache: dict[tuple, pygame.Surface] = {}
+        self.wrapped: dict[tuple, list[str]] = {}  #: ``wrap_words``'s results
         self.scale = scale
 
     def set_scale(self, scale: float) -> None:
@@ -272,7 +273,18 @@ def draw_log(
 
 def wrap_words(text: Text, line: str, size: int, width: int, indent: int = 0) -> list[str]:
     """``line`` on as many lines of ``width`` pixels as it needs (later lines ``indent``
-    narrower); a single word wider than a line is cut with an ellipsis."""
+    narrower); a single word wider than a line is cut with an ellipsis. Cached: the log
+    wraps the same lines every frame."""
+    key = (line, size, width, indent, text.scale)
+    cached = text.wrapped.get(key)
+    if cached is None:
+        if len(text.wrapped) > 2000:
+            text.wrapped.clear()
+        cached = text.wrapped[key] = _wrap(text, line, size, width, indent)
+    return cached
+
+
+def _wrap(text: Text, line: str, size: int, width: int, indent: int) -> list[str]:
     out: list[str] = []
     current = ""
     for word in line.split(" "):

@@ -20,7 +20,7 @@ from .timeline import History
 UNLIMITED = -1
 #: at full speed the worker steps for this long per frame's request, then waits for the next
 #: frame: the window (and the X server drawing it) keep their share of the CPU on small machines
-SLICE_S = 0.008
+SLICE_S = 0.014
 
 
 class SyncRunner:
