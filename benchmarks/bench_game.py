@@ -68,16 +68,16 @@ def bench(config: SimConfig, size: tuple[int, int], seconds: float) -> tuple[flo
 
 def bench_back(size: tuple[int, int], steps: int, backs: int) -> None:
     """Time of one step back (Left: look-up, update, full redraw) after ``steps`` steps on
-    maze121 with 16 robots; the target is 100 ms. Also the history's bytes."""
+    maze121 with 16 robots, as in the window (worker thread, percentages in the
+    background); the target is 100 ms. Also the history's bytes."""
     config = SimConfig(map="maze121", robots=16, seed=0)
-    app = App(config, size, resizable=False)
-    app.autoplay = False
+    app = App(config, size, resizable=False, threaded=True)
     try:
         t0 = time.perf_counter()
         app.runner.request(steps)
-        app.runner.poll()  # every step recorded, as the window's worker does
+        while app.runner.poll().step < steps and not app.runner.poll().finished:
+            time.sleep(0.05)
         forward_s = time.perf_counter() - t0
-        app.autoplay, app.paused = True, True  # as in the window: the percentages on a budget
         app.update(0.05)
         app.draw()
         times = []
@@ -90,9 +90,10 @@ def bench_back(size: tuple[int, int], steps: int, backs: int) -> None:
         times.sort()
         print(
             f"maze121 16 robots, {app.head_step} steps ({forward_s / app.head_step * 1e3:.1f} ms a "
-            f"step forward, not drawn): one step back median "
-            f"{times[len(times) // 2] * 1e3:.1f} ms, worst {times[-1] * 1e3:.1f} ms "
-            f"(target 100); history {app.history.bytes / 2**20:.1f} MiB of map copies"
+            f"step in the worker): one step back median {times[len(times) // 2] * 1e3:.1f} ms, "
+            f"90th percentile {times[len(times) * 9 // 10] * 1e3:.1f} ms, worst "
+            f"{times[-1] * 1e3:.1f} ms (target 100); history "
+            f"{app.history.bytes / 2**20:.1f} MiB of map copies"
         )
     finally:
         app.close()
