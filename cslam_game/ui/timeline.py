@@ -2,10 +2,11 @@
 
 Chosen by measurement (docs/DECISIONS.md, "Game: time travel"): a snapshot
 shares every map copy that did not change with the step before, so keeping one
-per step costs 1-10 KB a step (maze121: 5.3 MB for 2,040 steps with 16
+per step costs 10-26 KB a step on maze121 (39 MiB after 1,500 steps with 16
 robots, 50 MB for 5,000 steps with 2), and stepping back is a dictionary
-look-up. Replaying from ``copy.deepcopy`` checkpoints would cost 27-87 ms and
-1-8 MB per checkpoint plus about 9 ms per replayed step on the same map.
+look-up (18 ms median with the redraw). Replaying from ``copy.deepcopy``
+checkpoints would cost 27-87 ms and 1-8 MB per checkpoint plus 9-27 ms per
+replayed step on the same map.
 A byte budget bounds huge runs: past it, every second old step is dropped
 (never step 0 nor the newest ``KEEP_RECENT``), and a dropped step shows the
 nearest older one kept.
