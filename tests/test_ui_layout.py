@@ -107,3 +107,30 @@ def test_long_log_lines_wrap_instead_of_being_cut():
         assert long in joined and "…" not in joined.split("step 99")[1]
     finally:
         app.close()
+
+
+@pytest.mark.parametrize("size", [(640, 400), (1280, 800)])
+def test_the_step_0_hint_never_covers_the_error_banner(size):
+    app = scenes.headless_app(SimConfig(map="map1", robots=3), size)
+    try:
+        app.autoplay, app.paused = True, True  # as in the window: the hint shows at step 0
+        app.update(0.0)
+        rect, tile = app.true_map_geometry()
+        app.click((rect.x + 1, rect.y + 1))  # cell 0,0 is a wall: an error banner
+        assert app.banner.error and "wall" in app.banner.message
+        boxes = []
+        original = hud.draw_hint
+
+        def spy(*args, **kwargs):
+            boxes.append(original(*args, **kwargs))
+            return boxes[-1]
+
+        hud.draw_hint = spy
+        try:
+            app.draw()
+        finally:
+            hud.draw_hint = original
+        assert app.show_hint and boxes
+        assert not boxes[0].colliderect(app.banner_rect(app.layout))
+    finally:
+        app.close()
