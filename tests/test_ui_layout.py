@@ -134,3 +134,28 @@ def test_the_step_0_hint_never_covers_the_error_banner(size):
         assert not boxes[0].colliderect(app.banner_rect(app.layout))
     finally:
         app.close()
+
+
+def test_the_wheel_zooms_the_true_map_and_a_drag_pans_it_within_its_area():
+    app = scenes.headless_app(SimConfig(map="maze121", robots=4, seed=0), (1280, 800))
+    try:
+        area = app.layout.true_map
+        rect, tile = app.true_map_geometry()
+        centre = area.center
+        cell = ((centre[1] - rect.y) // tile, (centre[0] - rect.x) // tile)
+        app.wheel(centre, 1)
+        app.wheel(centre, 1)
+        zoomed, ztile = app.true_map_geometry()
+        assert app.zoom == 3 and ztile == 3 * tile
+        # the cell under the mouse stays under it
+        assert ((centre[1] - zoomed.y) // ztile, (centre[0] - zoomed.x) // ztile) == cell
+        assert zoomed.contains(area)  # larger than its area: it covers it
+        app.drag(centre, (10_000, 10_000))  # far right and down: stops at the map's corner
+        moved, _ = app.true_map_geometry()
+        assert moved.topleft == area.topleft
+        app.draw()  # draws clipped to its area
+        for _ in range(5):
+            app.wheel(centre, -1)
+        assert app.zoom == 1 and app.true_map_geometry() == (rect, tile)
+    finally:
+        app.close()

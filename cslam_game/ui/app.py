@@ -47,6 +47,7 @@ class App(Controller):
         self.log_rect = pygame.Rect(0, 0, 0, 0)
         self.legend_rect = pygame.Rect(0, 0, 0, 0)
         self.inspector = Inspector()
+        self.zoom, self.pan = 1, (0, 0)  #: the true map's zoom (wheel) and pan (drag)
         self.pair_rects: list[tuple[str, pygame.Rect]] = []
         self.inspector_rects: list[pygame.Rect] = []
         self.last_screenshot: Path | None = None
@@ -93,7 +94,10 @@ class App(Controller):
         target.fill(palette.BACKGROUND)
         lay = layout.compute(target.get_size())
         shot, flashes, refusals = self.snapshot, self.shown_flashes(), self.shown_refusals()
-        self.true_view.draw(target, lay.true_map, shot, flashes, self.history.lengths, refusals)
+        self.true_view.draw(
+            target, lay.true_map, shot, flashes, self.history.lengths, refusals, self.zoom,
+            self.pan,
+        )  # fmt: skip
         self.panels_view.draw(target, lay.panels, shot, flashes, refusals)
         self.legend_rect, self.log_rect = self.sidebar_rects(lay)
         if self.legend_rect.height:
@@ -168,6 +172,8 @@ class App(Controller):
             self.place_next,
             self.pause_at_merge,
             self.stats.version,
+            self.zoom,
+            self.pan,
             tuple(id(f) for f in self.flashes),
             self.screen.get_size(),
         )
@@ -243,7 +249,7 @@ class App(Controller):
     def true_map_geometry(self, area: pygame.Rect | None = None) -> tuple[pygame.Rect, int]:
         """Where the true map's picture sits and its tile size."""
         area = self.layout.true_map if area is None else area
-        return truemap_view.geometry(area, self.snapshot.world.shape)
+        return truemap_view.geometry(area, self.snapshot.world.shape, self.zoom, self.pan)
 
     def entries(self, shot: Snapshot) -> list[Entry]:
         return panels_view.entries(shot, self.shown_flashes())
@@ -351,9 +357,37 @@ class App(Controller):
         self._build_widgets(self.config)
 
     def wheel(self, pos: tuple[int, int], lines: int) -> None:
-        """The mouse wheel over the log scrolls it (up: older lines)."""
+        """The mouse wheel scrolls the log (up: older lines) or zooms the true map."""
         if self.log_rect.collidepoint(pos):
             self.log.scroll_by(lines)
+        elif self.layout.true_map.collidepoint(pos):
+            area = self.layout.true_map
+            top = truemap_view.max_zoom(area, self.snapshot.world.shape)
+            zoom = max(1, min(top, self.zoom + (1 if lines > 0 else -1)))
+            if zoom != self.zoom:
+                rect, _ = self.true_map_geometry()
+                # keep the cell under the mouse where it is
+                fx = (pos[0] - rect.x) / rect.width
+                fy = (pos[1] - rect.y) / rect.height
+                self.zoom = zoom
+                new, _ = self.true_map_geometry()
+                self.pan = (
+                    self.pan[0] + round(pos[0] - (new.x + fx * new.width)),
+                    self.pan[1] + round(pos[1] - (new.y + fy * new.height)),
+                )
+                self._clamp_pan()
+
+    def drag(self, pos: tuple[int, int], rel: tuple[int, int]) -> None:
+        """Dragging with the left button held pans the zoomed true map."""
+        if self.zoom > 1 and self.layout.true_map.collidepoint(pos):
+            self.pan = (self.pan[0] + rel[0], self.pan[1] + rel[1])
+            self._clamp_pan()
+
+    def _clamp_pan(self) -> None:
+        """The pan the picture really has (it never leaves a gap in its area)."""
+        area = self.layout.true_map
+        rect, _ = self.true_map_geometry()
+        self.pan = (rect.centerx - area.centerx, rect.centery - area.centery)
 
     def click(self, pos: tuple[int, int]) -> None:
         """A click on the timeline jumps there; paused at step 0, a click on a free cell of

@@ -23,6 +23,7 @@ class Commands(Protocol):
     def next_event(self) -> None: ...
     def toggle_merge_pause(self) -> None: ...
     def wheel(self, pos: tuple[int, int], lines: int) -> None: ...
+    def drag(self, pos: tuple[int, int], rel: tuple[int, int]) -> None: ...
     def restart(self) -> None: ...
     def new_starts(self) -> None: ...
     def faster(self) -> None: ...
@@ -74,6 +75,7 @@ MOUSE_HELP = (
     ("click timeline", "show that step (the strip under the status bar)"),
     ("click best match", "inspect that pair"),
     ("wheel on log", "scroll the log"),
+    ("wheel / drag on map", "zoom the true map / move it when zoomed"),
     ("Apply", "restart with the settings on the left"),
 )
 
@@ -99,6 +101,9 @@ def handle_event(app: Commands, event: pygame.event.Event) -> bool:
     if event.type == pygame.MOUSEWHEEL:
         app.wheel(pygame.mouse.get_pos(), event.y)
         return True
+    if event.type == pygame.MOUSEMOTION and event.buttons and event.buttons[0]:
+        app.drag(event.pos, event.rel)
+        return False
     if event.type == pygame.MOUSEBUTTONDOWN and event.button == 1:
         app.click(event.pos)
         return False  # the settings widgets may want the click too

@@ -21,12 +21,39 @@ def inside(cell: tuple[int, int], shape: tuple[int, int]) -> bool:
     return 0 <= cell[0] < shape[0] and 0 <= cell[1] < shape[1]
 
 
-def geometry(area: pygame.Rect, shape: tuple[int, int]) -> tuple[pygame.Rect, int]:
-    """Where the true map's picture sits in ``area`` and its tile size."""
+#: the zoomed picture's longest side at most (a 512-cell maze at 20 px would be 10,240 px)
+MAX_PICTURE = 4096
+
+
+def max_zoom(area: pygame.Rect, shape: tuple[int, int]) -> int:
+    tile = layout.fit_tile(area.size, shape)
+    return max(1, MAX_PICTURE // (tile * max(shape)))
+
+
+def geometry(
+    area: pygame.Rect, shape: tuple[int, int], zoom: int = 1, pan: tuple[int, int] = (0, 0)
+) -> tuple[pygame.Rect, int]:
+    """Where the true map's picture sits in ``area`` and its tile size.
+
+    ``zoom`` multiplies the tile that fits; ``pan`` moves the picture (pixels), kept so a
+    picture larger than the area still covers it (zoom 1: centred, no pan).
+    """
     rows, cols = shape
-    tile = layout.fit_tile(area.size, (rows, cols))
+    tile = layout.fit_tile(area.size, (rows, cols)) * max(1, min(zoom, max_zoom(area, shape)))
     rect = pygame.Rect(0, 0, cols * tile, rows * tile)
-    rect.center = area.center
+    rect.center = (area.centerx + pan[0], area.centery + pan[1])
+    for lo, size, a_lo, a_size, axis in (
+        (rect.x, rect.width, area.x, area.width, 0),
+        (rect.y, rect.height, area.y, area.height, 1),
+    ):
+        if size <= a_size:  # smaller than the area: centred on that axis
+            lo = a_lo + (a_size - size) // 2
+        else:
+            lo = min(a_lo, max(lo, a_lo + a_size - size))
+        if axis == 0:
+            rect.x = lo
+        else:
+            rect.y = lo
     return rect, tile
 
 
@@ -43,6 +70,8 @@ class TrueMapView:
         flashes: Sequence[MergeEvent],
         lengths=None,
         refusals: Sequence[RefusalRecord] = (),
+        zoom: int = 1,
+        pan: tuple[int, int] = (0, 0),
     ) -> None:
         """Trails, starts, links, matched windows, targets, then robots on top of all.
 
@@ -51,13 +80,14 @@ class TrueMapView:
         ``lengths(step)``: the robots' trail lengths at a step (the history), so trails are
         drawn in step order and going back shows the past exactly.
         """
-        rect, tile = geometry(area, shot.world.shape)
+        rect, tile = geometry(area, shot.world.shape, zoom, pan)
         picture = self.painter.paint(
             shot.world, shot.robots, tile, shot.generation, shot.step, lengths
         )
-        target.blit(picture, rect)
         at, clip = rect.topleft, target.get_clip()
-        target.set_clip(rect.clip(clip))
+        target.set_clip(area.clip(clip))  # zoomed in, the picture is larger than its area
+        target.blit(picture, rect)
+        target.set_clip(rect.clip(area).clip(clip))
         for event in flashes:
             colour = palette.MATCH_OK if event.record.correct else palette.MATCH_WRONG
             number = self.number_label(shot, event, colour)
