@@ -1,0 +1,53 @@
+"""The log: a divider between runs, the wheel scrolls it, the past shows the lines of its time."""
+
+from __future__ import annotations
+
+from golden import scenes
+
+from cslam_game.config import SimConfig
+from cslam_game.ui.gamelog import DIVIDER, GameLog
+
+
+def test_a_restart_after_steps_leaves_one_divider_and_placing_robots_none():
+    app = scenes.headless_app(SimConfig(map="map1", robots=3))
+    try:
+        app.restart()  # still at step 0 (placing robots): no divider
+        assert DIVIDER not in [line for line, _ in app.log]
+        for _ in range(5):
+            app.runner.request(1)
+            app.update(0.1)
+        app.restart()
+        app.restart()
+        lines = [line for line, _ in app.log]
+        assert lines.count(DIVIDER) == 1
+        assert lines.index(DIVIDER) == len(lines) - 2 and lines[-1].startswith("start:")
+    finally:
+        app.close()
+
+
+def test_scrolling_shows_older_lines_and_stays_in_the_log():
+    log = GameLog()
+    for k in range(30):
+        log.add(f"line {k}", step=k)
+    assert [t for t, _ in log.visible(29, 5)] == [f"line {k}" for k in range(25, 30)]
+    log.scroll_by(3)
+    assert [t for t, _ in log.visible(29, 5)] == [f"line {k}" for k in range(22, 27)]
+    log.scroll_by(1000)
+    assert [t for t, _ in log.visible(29, 5)] == [f"line {k}" for k in range(0, 5)]
+    log.scroll_by(-1000)
+    assert log.scroll == 0
+    assert [t for t, _ in log.visible(10, 3)] == ["line 8", "line 9", "line 10"]  # the past
+
+
+def test_the_wheel_over_the_log_scrolls_it():
+    app = scenes.headless_app(SimConfig(map="map1", robots=3), (1280, 800))
+    try:
+        for k in range(40):
+            app.add_log(f"note {k}")
+        app.draw()
+        app.wheel(app.log_rect.center, 2)
+        assert app.log.scroll == 2
+        app.wheel(app.log_rect.center, -5)
+        assert app.log.scroll == 0
+    finally:
+        app.close()
