@@ -245,3 +245,17 @@ def test_paused_and_idle_the_loop_stops_drawing():
         assert IDLE_FPS <= 20
     finally:
         app.close()
+
+
+def test_a_small_recording_shows_the_maps_not_the_settings_column(tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    from cslam_game.ui import palette
+
+    out = tmp_path / "run.gif"
+    assert main(["--map", "map1", "--steps", "3", "--size", "640x400", "--record", str(out)]) == 0
+    frame = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    left = frame[60:300, 10:240]  # where the settings widgets would be
+    wall = np.abs(left - np.array(palette.WALL)).max(axis=2) <= 12
+    assert wall.mean() > 0.2  # the true map's walls fill the left of the frame

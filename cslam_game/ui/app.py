@@ -33,7 +33,9 @@ class App(Controller):
         *,
         threaded: bool = False,
         resizable: bool = True,
+        sidebar: bool = True,
     ):
+        self.sidebar = sidebar  #: False: no settings column, legend or log (small recordings)
         pygame.display.init()
         pygame.font.init()
         flags = pygame.RESIZABLE if resizable else 0
@@ -62,9 +64,9 @@ class App(Controller):
 
         from .panel import SettingsPanel, row_count
 
-        lay = layout.compute(self.screen.get_size())
+        lay = layout.compute(self.screen.get_size(), self.sidebar)
         self.text.set_scale(lay.scale)
-        free = lay.sidebar.height - 20  # the column's pads
+        free = max(lay.sidebar.height, layout.compute(lay.size).sidebar.height) - 20
         row_h = max(16, min(round(30 * lay.scale), free // row_count()))
         font = max(9, min(round(14 * lay.scale), row_h - 10))
         kinds = ("label", "button", "text_entry_line", "drop_down_menu", "horizontal_slider")
@@ -80,7 +82,7 @@ class App(Controller):
 
     @property
     def layout(self) -> layout.Layout:
-        return layout.compute(self.screen.get_size())
+        return layout.compute(self.screen.get_size(), self.sidebar)
 
     @property
     def painters(self) -> dict:
@@ -92,7 +94,7 @@ class App(Controller):
         """Draw the whole window (onto the screen unless ``target`` is given)."""
         target = self.screen if target is None else target
         target.fill(palette.BACKGROUND)
-        lay = layout.compute(target.get_size())
+        lay = layout.compute(target.get_size(), self.sidebar)
         shot, flashes, refusals = self.snapshot, self.shown_flashes(), self.shown_refusals()
         self.true_view.draw(
             target, lay.true_map, shot, flashes, self.history.lengths, refusals, self.zoom,
@@ -100,15 +102,16 @@ class App(Controller):
         )  # fmt: skip
         self.panels_view.draw(target, lay.panels, shot, flashes, refusals)
         self.legend_rect, self.log_rect = self.sidebar_rects(lay)
-        if self.legend_rect.height:
+        if self.legend_rect.height and self.sidebar:
             hud.draw_legend(target, self.legend_rect, self.text, len(shot.robots))
-        if self.log_rect.height:
+        if self.log_rect.height and self.sidebar:
             lines = self.log.upto(shot.step)
             hud.draw_log(target, self.log_rect, self.text, lines, self.log.scroll)
         self.pair_rects = hud.draw_status(target, lay.status, self.text, self.status())
         hud.draw_timeline(target, layout.timeline_rect(lay.status), self.timeline())
         self._draw_inspector(target, lay)
-        self.manager.draw_ui(target)
+        if self.sidebar:
+            self.manager.draw_ui(target)
         if self.banner:
             hud.draw_banner(
                 target, self.banner_area(lay), self.text, self.banner.message, self.banner.error

@@ -167,13 +167,9 @@ def draw_pairs(target: pygame.Surface, line: pygame.Rect, text: Text, s: Status)
 
 
 def _guard_parts(s: Status) -> list[tuple[str, tuple]]:
-    """The guard's state and undone count: without the guard no merge is ever undone."""
-    if not s.guard:
-        return []
-    return [
-        ("guard on", palette.TEXT_DIM),
-        (f"undone {s.undone}", palette.MATCH_WRONG if s.undone else palette.TEXT),
-    ]
+    """The guard's state (when on) and the undone merges (always: 0 without the guard)."""
+    parts = [("guard on", palette.TEXT_DIM)] if s.guard else []
+    return parts + [(f"undone {s.undone}", palette.MATCH_WRONG if s.undone else palette.TEXT)]
 
 
 def _pairs_text(pairs: list[tuple[str, float | None]]) -> str:

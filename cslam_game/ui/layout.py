@@ -36,15 +36,16 @@ class Layout:
     scale: float = 1.0  #: text and widgets, against 1280x800
 
 
-def compute(size: tuple[int, int]) -> Layout:
+def compute(size: tuple[int, int], sidebar: bool = True) -> Layout:
     """The rectangles for a window of ``size`` (smaller sizes are laid out as the minimum).
 
     The sidebar and the status bar grow with the window (``ui_scale``), so text stays
-    readable at 1920x1080 and 2560x1440.
+    readable at 1920x1080 and 2560x1440. ``sidebar=False``: no settings column (a small
+    recording: the maps take the width).
     """
     w, h = max(size[0], MIN_WINDOW[0]), max(size[1], MIN_WINDOW[1])
     scale = ui_scale((w, h))
-    side_w, status_h = round(SIDEBAR_W * scale), round(STATUS_H * scale)
+    side_w, status_h = round(SIDEBAR_W * scale) if sidebar else 0, round(STATUS_H * scale)
     body_h = h - status_h
     sidebar = pygame.Rect(0, 0, side_w, body_h)
     main = pygame.Rect(side_w, 0, w - side_w, body_h)

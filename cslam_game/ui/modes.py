@@ -19,7 +19,11 @@ from ..errors import CslamError
 QUIET_FRAMES = 30
 #: frames a second while nothing changes (input is still read this often)
 IDLE_FPS = 20
-RECORD_DT = 0.25  #: seconds of game time per recorded step (how long highlights last in a GIF)
+RECORD_DT = 0.25
+#: a --record narrower than this leaves out the settings column (the maps need the room)
+RECORD_SIDEBAR_MIN_W = (
+    1000  #: seconds of game time per recorded step (how long highlights last in a GIF)
+)
 
 
 class NoDisplay(Exception):
@@ -110,7 +114,9 @@ def run_headless(
     from .app import App
     from .record import GifRecorder
 
-    app = App(config, size, resizable=False)
+    # a small recording shows the maps, not a settings column nobody can click in a GIF
+    sidebar = not (record and size[0] < RECORD_SIDEBAR_MIN_W)
+    app = App(config, size, resizable=False, sidebar=sidebar)
     app.autoplay, app.paused = False, False
     recorder = GifRecorder(record, frame_ms) if record else None
     stop = signal.signal(signal.SIGTERM, _terminate)  # SDL's own handler would only queue it
