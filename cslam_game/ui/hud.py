@@ -119,15 +119,17 @@ def draw_status(target: pygame.Surface, rect: pygame.Rect, text: Text, s: Status
         (s.comm, palette.TEXT_DIM),
         (f"speed {s.speed}", palette.TEXT),
         (f"{s.fps:.0f} fps" if s.fps > 0 else "", palette.TEXT_DIM),
-        (s.title, palette.TEXT_DIM),
         ("H: help", palette.TEXT_DIM),
+        (s.title, palette.TEXT_DIM),  # last: the first part to go in a narrow window
     ]
     for label, colour in parts:
         if not label:
             continue
         width = text.width(label, NORMAL)
-        if x + width > rect.right - 10:
-            break  # the rest would run off the bar (the title and help hint go first)
+        if x + width > rect.right - 10 and label == s.title and rect.right - 10 - x > 60:
+            label = text.clipped(label, NORMAL, rect.right - 10 - x)  # the title, shortened
+        elif x + width > rect.right - 10:
+            break  # the rest would run off the bar
         x = text.draw(target, label, (x, y), NORMAL, colour).right + text.px(18)
     if s.ending:
         colour = palette.FINISHED if s.ending.startswith("success") else palette.MATCH_WRONG
