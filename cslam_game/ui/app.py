@@ -14,13 +14,14 @@ import pygame
 
 from ..config import SimConfig
 from ..errors import CslamError
-from . import controls, hud, inspector_view, layout, palette, panels_view, render, truemap_view
+from . import controls, hud, inspector_view, layout, palette, panels_view, render
 from .controller import Controller
 from .hud import Status, Text
 from .inspector import Inspector
 from .panels_view import Entry, PanelsView
 from .snapshot import Snapshot
 from .truemap_view import TrueMapView
+from .viewport import Viewport
 
 
 class App(Controller):
@@ -49,7 +50,7 @@ class App(Controller):
         self.log_rect = pygame.Rect(0, 0, 0, 0)
         self.legend_rect = pygame.Rect(0, 0, 0, 0)
         self.inspector = Inspector()
-        self.zoom, self.pan = 1, (0, 0)  #: the true map's zoom (wheel) and pan (drag)
+        self.viewport = Viewport()  #: the true map's zoom (wheel) and pan (drag)
         self.pair_rects: list[tuple[str, pygame.Rect]] = []
         self.inspector_rects: list[pygame.Rect] = []
         self.last_screenshot: Path | None = None
@@ -97,8 +98,8 @@ class App(Controller):
         lay = layout.compute(target.get_size(), self.sidebar)
         shot, flashes, refusals = self.snapshot, self.shown_flashes(), self.shown_refusals()
         self.true_view.draw(
-            target, lay.true_map, shot, flashes, self.history.lengths, refusals, self.zoom,
-            self.pan,
+            target, lay.true_map, shot, flashes, self.history.lengths, refusals,
+            self.viewport.zoom, self.viewport.pan,
         )  # fmt: skip
         self.panels_view.draw(target, lay.panels, shot, flashes, refusals)
         self.legend_rect, self.log_rect = self.sidebar_rects(lay)
@@ -175,8 +176,8 @@ class App(Controller):
             self.place_next,
             self.pause_at_merge,
             self.stats.version,
-            self.zoom,
-            self.pan,
+            self.viewport.zoom,
+            self.viewport.pan,
             tuple(id(f) for f in self.flashes),
             self.screen.get_size(),
         )
@@ -252,7 +253,7 @@ class App(Controller):
     def true_map_geometry(self, area: pygame.Rect | None = None) -> tuple[pygame.Rect, int]:
         """Where the true map's picture sits and its tile size."""
         area = self.layout.true_map if area is None else area
-        return truemap_view.geometry(area, self.snapshot.world.shape, self.zoom, self.pan)
+        return self.viewport.geometry(area, self.snapshot.world.shape)
 
     def entries(self, shot: Snapshot) -> list[Entry]:
         return panels_view.entries(shot, self.shown_flashes())
@@ -361,36 +362,21 @@ class App(Controller):
 
     def wheel(self, pos: tuple[int, int], lines: int) -> None:
         """The mouse wheel scrolls the log (up: older lines) or zooms the true map."""
+        lay = self.layout
         if self.log_rect.collidepoint(pos):
             self.log.scroll_by(lines)
-        elif self.layout.true_map.collidepoint(pos):
-            area = self.layout.true_map
-            top = truemap_view.max_zoom(area, self.snapshot.world.shape)
-            zoom = max(1, min(top, self.zoom + (1 if lines > 0 else -1)))
-            if zoom != self.zoom:
-                rect, _ = self.true_map_geometry()
-                # keep the cell under the mouse where it is
-                fx = (pos[0] - rect.x) / rect.width
-                fy = (pos[1] - rect.y) / rect.height
-                self.zoom = zoom
-                new, _ = self.true_map_geometry()
-                self.pan = (
-                    self.pan[0] + round(pos[0] - (new.x + fx * new.width)),
-                    self.pan[1] + round(pos[1] - (new.y + fy * new.height)),
-                )
-                self._clamp_pan()
+        elif lay.true_map.collidepoint(pos):
+            self.viewport.zoom_at(lay.true_map, self.snapshot.world.shape, pos, lines)
 
     def drag(self, pos: tuple[int, int], rel: tuple[int, int]) -> None:
         """Dragging with the left button held pans the zoomed true map."""
-        if self.zoom > 1 and self.layout.true_map.collidepoint(pos):
-            self.pan = (self.pan[0] + rel[0], self.pan[1] + rel[1])
-            self._clamp_pan()
+        lay = self.layout
+        if lay.true_map.collidepoint(pos):
+            self.viewport.pan_by(lay.true_map, self.snapshot.world.shape, rel)
 
-    def _clamp_pan(self) -> None:
-        """The pan the picture really has (it never leaves a gap in its area)."""
-        area = self.layout.true_map
-        rect, _ = self.true_map_geometry()
-        self.pan = (rect.centerx - area.centerx, rect.centery - area.centery)
+    @property
+    def zoom(self) -> int:
+        return self.viewport.zoom
 
     def click(self, pos: tuple[int, int]) -> None:
         """A click on the timeline jumps there; paused at step 0, a click on a free cell of
