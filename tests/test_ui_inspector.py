@@ -92,3 +92,24 @@ def test_the_verdict_follows_the_shown_step_forward_and_back():
         assert app.inspector.result(app.snapshot).verdict != ins.MERGED
     finally:
         app.close()
+
+
+def test_while_running_the_verdict_is_refreshed_at_most_once_a_second():
+    from cslam_game.ui.inspector import REFRESH_S, Inspector
+
+    app = stepped(5)
+    try:
+        inspector = Inspector()
+        inspector.open((1, 2))
+        first = inspector.result(app.snapshot, running=True, now=0.0)
+        app.step_once()
+        app.update(0.3)
+        assert inspector.result(app.snapshot, running=True, now=0.5) is first  # kept
+        assert inspector.step == 5
+        later = inspector.result(app.snapshot, running=True, now=REFRESH_S + 0.1)
+        assert later is not first and inspector.step == 6
+        app.step_once()
+        app.update(0.3)
+        assert inspector.result(app.snapshot) is not later  # paused: at once
+    finally:
+        app.close()

@@ -147,7 +147,8 @@ class App(Controller):
         return hud.banner_box(self.banner_area(lay), self.text, self.banner.message)
 
     def _draw_inspector(self, target: pygame.Surface, lay: layout.Layout) -> None:
-        got = self.inspector.result(self.snapshot)
+        running = not self.paused and self.cursor is None and self.autoplay
+        got = self.inspector.result(self.snapshot, running, self.now)
         if got is None:
             return
         rect = lay.true_map.union(lay.panels)
@@ -156,8 +157,10 @@ class App(Controller):
             if view.key == got.robots[0] - 1:
                 a_map = (view.grid, view.origin)
         scale = layout.ui_scale(lay.size)
+        late = self.inspector.step != self.snapshot.step
+        note = f"at step {self.inspector.step}, updating" if late else ""
         self.inspector_rects = inspector_view.draw_inspector(
-            target, rect, self.text, self.tiles, got, a_map, scale
+            target, rect, self.text, self.tiles, got, a_map, scale, note
         )
 
     def frame_key(self) -> tuple:

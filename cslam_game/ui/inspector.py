@@ -57,6 +57,11 @@ def inspect(shot: Snapshot, ra: int, rb: int) -> Inspection:
     )
 
 
+#: while the run plays, the verdict is worked out again at most this often (a full best
+#: match of two large maps takes most of a second: maze121 at step 600, 0.7 s)
+REFRESH_S = 1.0
+
+
 @dataclass
 class Inspector:
     """The pair looked at (1-based robots, the groups' keys when chosen) or None: closed."""
@@ -64,13 +69,19 @@ class Inspector:
     pair: tuple[int, int] | None = None
     _key: tuple | None = None
     _result: Inspection | None = None
+    _at: float = -1e9
+    #: the step the shown verdict is of (it may lag the run while it plays)
+    step: int = 0
 
-    def result(self, shot: Snapshot) -> Inspection | None:
+    def result(self, shot: Snapshot, running: bool = False, now: float = 0.0):
+        """The verdict at ``shot``; while ``running``, an older step's for up to REFRESH_S."""
         if self.pair is None:
             return None
         key = (shot.generation, shot.step, self.pair)
-        if key != self._key:
-            self._key, self._result = key, inspect(shot, *self.pair)
+        fresh = self._key is not None and self._key[0::2] == key[0::2]
+        if key != self._key and not (running and fresh and now - self._at < REFRESH_S):
+            self._key, self._result, self._at = key, inspect(shot, *self.pair), now
+            self.step = shot.step
         return self._result
 
     def open(self, pair: tuple[int, int]) -> None:

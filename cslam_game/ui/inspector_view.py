@@ -42,6 +42,7 @@ def draw_inspector(
     got: Inspection,
     a_map: tuple[np.ndarray, tuple[int, int]] | None = None,
     scale: float = 1.0,
+    note: str = "",
 ) -> list[pygame.Rect]:
     """The overlay in ``rect``; ``a_map``: A's (grid, origin) for a refusal's overlap.
 
@@ -56,7 +57,7 @@ def draw_inspector(
     pad = round(16 * scale)
     x, y = rect.x + pad, rect.y + pad
     width = rect.width - 2 * pad
-    title = f"match inspector: robots {got.title}"
+    title = f"match inspector: robots {got.title}" + (f" ({note})" if note else "")
     drawn.append(text.draw(target, text.clipped(title, big, width), (x, y), big))
     y = drawn[-1].bottom + pad // 2
     colour = VERDICT_COLOUR.get(got.verdict, palette.TEXT)
