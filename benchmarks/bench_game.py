@@ -26,7 +26,12 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 
 from cslam_game.config import SimConfig  # noqa: E402
-from cslam_game.ui.app import SPEEDS, App, run_loop  # noqa: E402
+from cslam_game.ui.app import App  # noqa: E402
+from cslam_game.ui.controller import SPEEDS  # noqa: E402
+from cslam_game.ui.modes import run_loop  # noqa: E402
+
+#: the window's default frame cap (cslam-game --fps); 0 measures uncapped
+FPS_CAP = 60
 
 SCENES = (
     ("maze121, 16 robots", SimConfig(map="maze121", robots=16, seed=0), 30),
@@ -52,21 +57,60 @@ def bench(config: SimConfig, size: tuple[int, int], seconds: float) -> tuple[flo
             app.new_starts()
 
     try:
-        run_loop(app, 0, 1.0, on_frame)  # warm the caches
+        run_loop(app, FPS_CAP, 1.0, on_frame)  # warm the caches
         t0 = time.perf_counter()
-        frames = run_loop(app, 0, seconds, on_frame)
+        frames = run_loop(app, FPS_CAP, seconds, on_frame)
         elapsed = time.perf_counter() - t0
     finally:
         app.close()
     return frames / elapsed, steps["done"], steps["restarts"]
 
 
+def bench_back(size: tuple[int, int], steps: int, backs: int) -> None:
+    """Time of one step back (Left: look-up, update, full redraw) after ``steps`` steps on
+    maze121 with 16 robots, as in the window (worker thread, percentages in the
+    background); the target is 100 ms. Also the history's bytes."""
+    config = SimConfig(map="maze121", robots=16, seed=0)
+    app = App(config, size, resizable=False, threaded=True)
+    try:
+        t0 = time.perf_counter()
+        app.runner.request(steps)
+        while app.runner.poll().step < steps and not app.runner.poll().finished:
+            time.sleep(0.05)
+        forward_s = time.perf_counter() - t0
+        app.update(0.05)
+        app.draw()
+        times = []
+        for _ in range(backs):
+            t = time.perf_counter()
+            app.step_back()
+            app.update(0.05)
+            app.draw()
+            times.append(time.perf_counter() - t)
+        times.sort()
+        print(
+            f"maze121 16 robots, {app.head_step} steps ({forward_s / app.head_step * 1e3:.1f} ms a "
+            f"step in the worker): one step back median {times[len(times) // 2] * 1e3:.1f} ms, "
+            f"90th percentile {times[len(times) * 9 // 10] * 1e3:.1f} ms, worst "
+            f"{times[-1] * 1e3:.1f} ms (target 100); history "
+            f"{app.history.bytes / 2**20:.1f} MiB of map copies"
+        )
+    finally:
+        app.close()
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description="frames per second of cslam-game")
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--size", default="1280x800")
+    parser.add_argument(
+        "--back", type=int, metavar="STEPS", help="time stepping back after STEPS steps instead"
+    )
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
+    if args.back:
+        bench_back(size, args.back, 200)
+        return 0
     print(f"video driver: {os.environ.get('SDL_VIDEODRIVER', 'default')}, window {args.size}")
     worst = 0
     for name, config, target in SCENES:

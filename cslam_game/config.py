@@ -147,10 +147,6 @@ def _check_comm(config: SimConfig) -> None:
     if config.comm_range is not None:
         _check_int(config, "comm_range", low=0, high=MAX_COMM_RANGE)
     _check_float(config, "comm_loss", 0, 1, "a probability from 0 to 1")
-    if config.headings == "random" and config.merge_guard:
-        raise ConfigError(
-            "merge_guard works with headings 'north' only (its merge tree has no turns)"
-        )
 
 
 def _check_int(config: SimConfig, name: str, low: int, high: int) -> None:

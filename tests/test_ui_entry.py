@@ -10,7 +10,7 @@ from pathlib import Path
 import pygame
 import pytest
 
-from cslam_game.ui import app as app_module
+from cslam_game.ui import modes as app_module
 from cslam_game.ui.app import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,7 +94,7 @@ def test_unknown_option_and_bad_size_exit_2(capsys):
     [
         ("--screenshot", "missing/x.png", "does not exist"),
         ("--record", "missing/x.gif", "does not exist"),
-        ("--record", ".", "is a directory"),
+        ("--record", ".", "is a folder"),
         ("--record", "run.txt", "must end in .gif"),
         ("--record", "run", "must end in .gif"),
         ("--screenshot", "shot.gif", "must end in .png"),
@@ -159,7 +159,8 @@ def test_console_script_runs_when_installed(tmp_path):
 
 def test_window_loop_plays_in_a_thread_and_quits_on_close():
     from cslam_game.config import SimConfig
-    from cslam_game.ui.app import QUIET_FRAMES, App, run_loop
+    from cslam_game.ui.app import App
+    from cslam_game.ui.modes import QUIET_FRAMES, run_loop
 
     app = App(SimConfig(map="map1"), (800, 500), threaded=True)
     try:
@@ -175,3 +176,86 @@ def test_window_loop_plays_in_a_thread_and_quits_on_close():
         assert not app.running
     finally:
         app.close()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--frame-ms", "655360", "--record", "x.gif"], "at most 655350"),
+        (["--screenshot", "n" * 300 + ".png"], "this file system allows at most"),
+        (["--record", "/proc/cslam-test.gif"], "cannot write there"),
+    ],
+)
+def test_bad_output_is_one_line_and_exit_2_before_the_run(
+    tmp_path, capsys, monkeypatch, args, message
+):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))
+    code = main(["--headless", "--steps", "1", *args])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []  # the probe left nothing behind
+
+
+def test_headless_stops_cleanly_on_sigterm(tmp_path):
+    import signal
+    import time
+
+    env = dict(os.environ, SDL_VIDEODRIVER="dummy", PYTHONPATH=str(ROOT))
+    out = tmp_path / "x.png"
+    args = [sys.executable, "-m", "cslam_game", "--headless", "--map", "maze121", "--robots", "16",
+            "--screenshot", str(out)]  # fmt: skip
+    proc = subprocess.Popen(args, env=env, stderr=subprocess.PIPE, text=True)
+    time.sleep(4)  # importing and starting; then it steps for a long while
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("SIGTERM ignored")
+    assert proc.returncode == 143 and "SIGTERM" in err and "Traceback" not in err
+
+
+def test_a_window_without_a_display_says_so_and_exits_2(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env.pop("SDL_VIDEODRIVER", None)
+    env["PYTHONPATH"] = str(ROOT)
+    result = subprocess.run(
+        [sys.executable, "-m", "cslam_game", "--map", "map1"],
+        env=env, capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert "no display" in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_paused_and_idle_the_loop_stops_drawing():
+    """Paused, no input: after QUIET_FRAMES nothing changes, so nothing is drawn again."""
+    from cslam_game.config import SimConfig
+    from cslam_game.ui.app import App
+    from cslam_game.ui.modes import IDLE_FPS, QUIET_FRAMES, run_loop
+
+    app = App(SimConfig(map="map1"), (800, 500), threaded=True)
+    try:
+        app.banner = None
+        frames = run_loop(app, 60, seconds=3.0)
+        assert frames < 2 * QUIET_FRAMES  # the first frames and changes, then none (60 fps: 180)
+        app.step_once()  # a change is drawn at once
+        more = run_loop(app, 60, seconds=1.0)
+        assert 1 <= more < 2 * QUIET_FRAMES
+        assert IDLE_FPS <= 20
+    finally:
+        app.close()
+
+
+def test_a_small_recording_shows_the_maps_not_the_settings_column(tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    from cslam_game.ui import palette
+
+    out = tmp_path / "run.gif"
+    assert main(["--map", "map1", "--steps", "3", "--size", "640x400", "--record", str(out)]) == 0
+    frame = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    left = frame[60:300, 10:240]  # where the settings widgets would be
+    wall = np.abs(left - np.array(palette.WALL)).max(axis=2) <= 12
+    assert wall.mean() > 0.2  # the true map's walls fill the left of the frame

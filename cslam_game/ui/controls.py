@@ -17,6 +17,13 @@ class Commands(Protocol):
 
     def toggle_pause(self) -> None: ...
     def step_once(self) -> None: ...
+    def step_back(self) -> None: ...
+    def to_start(self) -> None: ...
+    def previous_event(self) -> None: ...
+    def next_event(self) -> None: ...
+    def toggle_merge_pause(self) -> None: ...
+    def wheel(self, pos: tuple[int, int], lines: int) -> None: ...
+    def drag(self, pos: tuple[int, int], rel: tuple[int, int]) -> None: ...
     def restart(self) -> None: ...
     def new_starts(self) -> None: ...
     def faster(self) -> None: ...
@@ -24,6 +31,8 @@ class Commands(Protocol):
     def toggle_help(self) -> None: ...
     def screenshot(self) -> None: ...
     def quit(self) -> None: ...
+    def escape(self) -> None: ...
+    def inspect_next(self) -> None: ...
     def resize(self, size: tuple[int, int]) -> None: ...
     def click(self, pos: tuple[int, int]) -> None: ...
     def typing(self) -> bool: ...
@@ -40,13 +49,22 @@ class Binding:
 BINDINGS: tuple[Binding, ...] = (
     Binding((pygame.K_SPACE,), "Space", "pause / resume", "toggle_pause"),
     Binding((pygame.K_RIGHT, pygame.K_s), "Right, S", "one step (while paused)", "step_once"),
+    Binding((pygame.K_LEFT, pygame.K_b), "Left, B", "one step back (pauses)", "step_back"),
+    Binding((pygame.K_HOME,), "Home", "back to step 0", "to_start"),
+    Binding(
+        (pygame.K_LEFTBRACKET,), "[", "previous event (merge, refusal, undo)", "previous_event"
+    ),
+    Binding((pygame.K_RIGHTBRACKET,), "]", "next event (runs on to it)", "next_event"),
+    Binding((pygame.K_m,), "M", "pause at every merge: on / off", "toggle_merge_pause"),
     Binding((pygame.K_r,), "R", "restart the run", "restart"),
     Binding((pygame.K_n,), "N", "new start cells (next seed)", "new_starts"),
     Binding((pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS), "+", "faster", "faster"),
     Binding((pygame.K_MINUS, pygame.K_KP_MINUS), "-", "slower", "slower"),
     Binding((pygame.K_h,), "H", "show / hide this help", "toggle_help"),
     Binding((pygame.K_p,), "P", "save a screenshot (PNG)", "screenshot"),
-    Binding((pygame.K_ESCAPE, pygame.K_q), "Esc, Q", "quit", "quit"),
+    Binding((pygame.K_i,), "I", "match inspector: next unmerged pair", "inspect_next"),
+    Binding((pygame.K_ESCAPE,), "Esc", "close help / inspector, else quit", "escape"),
+    Binding((pygame.K_q,), "Q", "quit", "quit"),
 )
 
 _BY_KEY = {key: b.command for b in BINDINGS for key in b.keys}
@@ -54,6 +72,10 @@ _BY_KEY = {key: b.command for b in BINDINGS for key in b.keys}
 #: what the mouse does, for the help overlay
 MOUSE_HELP = (
     ("click map", "place the next robot (paused, step 0)"),
+    ("click timeline", "show that step (the strip under the status bar)"),
+    ("click best match", "inspect that pair"),
+    ("wheel on log", "scroll the log"),
+    ("wheel / drag on map", "zoom the true map / move it when zoomed"),
     ("Apply", "restart with the settings on the left"),
 )
 
@@ -76,6 +98,12 @@ def handle_event(app: Commands, event: pygame.event.Event) -> bool:
             return False
         getattr(app, command)()
         return True
+    if event.type == pygame.MOUSEWHEEL:
+        app.wheel(pygame.mouse.get_pos(), event.y)
+        return True
+    if event.type == pygame.MOUSEMOTION and event.buttons and event.buttons[0]:
+        app.drag(event.pos, event.rel)
+        return False
     if event.type == pygame.MOUSEBUTTONDOWN and event.button == 1:
         app.click(event.pos)
         return False  # the settings widgets may want the click too

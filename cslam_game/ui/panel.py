@@ -52,10 +52,19 @@ SLIDERS = {
 }
 
 
+#: communication ranges offered, in the CLI's words (``none``: unlimited, the thesis)
+COMM_RANGES = ["none", "0", "2", "4", "6", "8", "10", "15", "20", "30"]
+HEADINGS = ["north", "random"]
+
+
 def choices_for(name: str) -> list[str] | None:
     """Drop-down choices of a field, read from the core (None: not a choice field)."""
     if name == "strategy":
         return list(planning.STRATEGIES)
+    if name == "headings":
+        return list(HEADINGS)
+    if name == "comm_range":
+        return list(COMM_RANGES)
     if name == "landmarks":
         return sorted(landmarks.TABLES)
     return None
@@ -76,27 +85,41 @@ def random_map(seed: int) -> WorldMap:
     return mapfile.generate_map(RANDOM_SIZE, RANDOM_FREE, seed)
 
 
+def row_count() -> int:
+    """Rows the column needs: the title, one per shown field, Apply."""
+    return 2 + sum(f.name not in HIDDEN for f in fields(SimConfig))
+
+
 class SettingsPanel:
     """The widgets for one ``SimConfig``; ``build`` reads them back into a new one."""
 
-    def __init__(self, manager: pygame_gui.UIManager, rect: pygame.Rect, config: SimConfig):
+    def __init__(
+        self,
+        manager: pygame_gui.UIManager,
+        rect: pygame.Rect,
+        config: SimConfig,
+        row_h: int = ROW_H,
+        label_w: int = LABEL_W,
+    ):
         self.manager = manager
         self.rect = rect
+        self.row_h, self.label_w = row_h, label_w
         self.widgets: dict[str, object] = {}
         self.labels: dict[str, UILabel] = {}
         self._y = rect.y + PAD
-        UILabel(pygame.Rect(rect.x + PAD, self._y, rect.width - 2 * PAD, 22), "Settings", manager)
-        self._y += 26
+        head = pygame.Rect(rect.x + PAD, self._y, rect.width - 2 * PAD, row_h - 4)
+        UILabel(head, "Settings", manager)
+        self._y += row_h - 4
         self._add_dropdown("map", "map", map_choices(config.map), _map_label(config.map))
         for f in fields(SimConfig):
             if f.name not in HIDDEN and f.name != "map":
                 self._add_field(f.name, getattr(config, f.name), f.default)
         self.apply = UIButton(
-            pygame.Rect(rect.x + PAD, self._y + 4, rect.width - 2 * PAD, 28),
+            pygame.Rect(rect.x + PAD, self._y + 4, rect.width - 2 * PAD, row_h - 2),
             "Apply (restart)",
             manager,
         )
-        self.bottom = self._y + 40
+        self.bottom = self._y + row_h + 10
 
     # -- building -----------------------------------------------------------------
 
@@ -104,7 +127,11 @@ class SettingsPanel:
         if name in SLIDERS:
             self._add_slider(name, SLIDERS[name], value)
         elif choices_for(name) is not None:
-            self._add_dropdown(name, name, choices_for(name), str(value))
+            options = choices_for(name)
+            shown = _choice_label(name, value)
+            if shown not in options:  # a value from the command line the list lacks
+                options.append(shown)
+            self._add_dropdown(name, name.replace("_", " "), options, shown)
         elif isinstance(default, bool):
             self._add_dropdown(
                 name, name.replace("_", " "), ["on", "off"], "on" if value else "off"
@@ -114,10 +141,9 @@ class SettingsPanel:
 
     def _cells(self) -> tuple[pygame.Rect, pygame.Rect]:
         x, y, w = self.rect.x + PAD, self._y, self.rect.width - 2 * PAD
-        self._y += ROW_H
-        return pygame.Rect(x, y, LABEL_W, ROW_H - 4), pygame.Rect(
-            x + LABEL_W, y, w - LABEL_W, ROW_H - 4
-        )
+        h, lw = self.row_h, self.label_w
+        self._y += h
+        return pygame.Rect(x, y, lw, h - 4), pygame.Rect(x + lw, y, w - lw, h - 4)
 
     def _add_slider(self, name: str, spec: SliderSpec, value) -> None:
         label_rect, rect = self._cells()
@@ -175,6 +201,8 @@ class SettingsPanel:
         """Make the widgets show ``config`` (after a restart by key, click or code)."""
         for name in self.widgets:
             value = _map_label(config.map) if name == "map" else getattr(config, name)
+            if choices_for(name) is not None:
+                value = _choice_label(name, value)
             if isinstance(value, bool):
                 value = "on" if value else "off"
             value = "" if value is None else value
@@ -222,6 +250,11 @@ def same_map(a: object, b: object) -> bool:
     return str(a) == str(b)
 
 
+def _choice_label(name: str, value) -> str:
+    """A choice field's value as its drop-down shows it (``none`` for no limit)."""
+    return "none" if value is None else str(value)
+
+
 def _map_label(current: object) -> str:
     return RANDOM if isinstance(current, WorldMap) else str(current)
 
@@ -232,6 +265,8 @@ def _parse(name: str, text, default):
         return text
     if isinstance(default, bool):
         return text == "on"
+    if name == "comm_range":
+        return None if text == "none" else int(text)
     if choices_for(name) is not None:
         return text
     if text == "" or text.lower() in ("auto", "none"):

@@ -109,42 +109,88 @@ class MapPainter:
 
 
 class TrueMapPainter:
-    """The true map with every robot's trail; new trail pieces are added, old ones kept."""
+    """The true map with every robot's trail, drawn step by step in the order they were made.
+
+    Trails are drawn in step order (``lengths(step)`` gives each robot's trail length at
+    a step), so the picture of a step does not depend on how many steps each frame
+    covered; going back restores the nearest saved picture at or before the step and
+    draws forward from there, so the past looks exactly as it did.
+    """
+
+    #: a copy of the picture is kept every this many steps (for going back)
+    CHECK_EVERY = 64
+    CHECK_BYTES = 48 * 2**20  #: the saved pictures' budget; the oldest go first
 
     def __init__(self, tiles: TileCache):
         self.tiles = tiles
         self.surface: pygame.Surface | None = None
         self._key: tuple | None = None
-        self._drawn: dict[int, int] = {}
+        self._step = 0
+        self._lengths: tuple[int, ...] = ()
+        self._saved: dict[int, tuple[pygame.Surface, tuple[int, ...]]] = {}
+        self._base_surface: pygame.Surface | None = None
 
     def paint(
-        self, world: WorldMap, robots: tuple[RobotView, ...], tile: int, generation: int
+        self,
+        world: WorldMap,
+        robots: tuple[RobotView, ...],
+        tile: int,
+        generation: int,
+        step: int | None = None,
+        lengths=None,
     ) -> pygame.Surface:
+        """The picture at ``step``; without ``lengths`` (no history) up to the trails now."""
         key = (id(world), tile, generation, len(robots))
         if key != self._key:
-            self.surface = self._base(world, tile)
-            self._key, self._drawn = key, {}
-        for robot in robots:
-            self._trail(robot, tile)
+            self._base_surface = self._base(world, tile)
+            self._key, self._saved = key, {}
+            self._restore(-1)
+        if lengths is None or step is None:
+            self._draw_step(robots, tuple(r.trail_len for r in robots), tile)
+            return self.surface
+        if step < self._step:
+            self._restore(step)
+        for s in range(self._step + 1, step + 1):
+            self._draw_step(robots, lengths(s), tile)
+            self._step = s
+            if s % self.CHECK_EVERY == 0:
+                self._save(s)
         return self.surface
+
+    def _restore(self, step: int) -> None:
+        saved = [s for s in self._saved if s <= step]
+        if saved:
+            at = max(saved)
+            surface, self._lengths = self._saved[at]
+            self.surface, self._step = surface.copy(), at
+        else:
+            self.surface, self._step, self._lengths = self._base_surface.copy(), 0, ()
+
+    def _save(self, step: int) -> None:
+        self._saved[step] = (self.surface.copy(), self._lengths)
+        size = self.surface.get_width() * self.surface.get_height() * 4
+        while len(self._saved) * size > self.CHECK_BYTES and len(self._saved) > 1:
+            del self._saved[min(self._saved)]
 
     def _base(self, world: WorldMap, tile: int) -> pygame.Surface:
         codes = np.where(world.free, 0, -1).astype(np.int8)
         base = paint_grid(codes, tile, _FlatTrueTiles())
         return base
 
-    def _trail(self, robot: RobotView, tile: int) -> None:
-        done = self._drawn.get(robot.index, 0)
-        n = robot.trail_len
-        if n - done < 1:
-            return
-        path = robot.trail[max(done - 1, 0) : n]
+    def _draw_step(self, robots: tuple[RobotView, ...], lengths: tuple[int, ...], tile) -> None:
+        """The trail pieces from the lengths drawn so far to ``lengths``, robot by robot."""
         width = trail_width(tile)
-        colour = palette.robot_colour(robot.index)
-        points = [cell_centre(cell, tile) for cell in path]
-        if len(points) >= 2:
-            pygame.draw.lines(self.surface, colour, False, points, width)
-        self._drawn[robot.index] = n
+        done_all = self._lengths or (0,) * len(robots)
+        for robot, done, n in zip(robots, done_all, lengths):
+            if n - done < 1:
+                continue
+            path = robot.trail[max(done - 1, 0) : n]
+            points = [cell_centre(cell, tile) for cell in path]
+            if len(points) >= 2:
+                pygame.draw.lines(
+                    self.surface, palette.robot_colour(robot.index), False, points, width
+                )
+        self._lengths = tuple(lengths)
 
 
 class _FlatTrueTiles(TileCache):
@@ -188,10 +234,10 @@ def draw_robot(
     """
     cx, cy = cell_centre(cell, tile)
     cx, cy = cx + offset[0], cy + offset[1]
-    radius = max(3, int(tile * 0.4))
+    radius = max(4, int(tile * 0.4))  # at least a 9-pixel disc with its nose
     pygame.draw.circle(surface, palette.OUTLINE, (cx, cy), radius + 1)
     pygame.draw.circle(surface, colour, (cx, cy), radius)
-    if radius >= 5:
+    if radius >= 4:
         dr, dc = DIRECTIONS[heading]
         nose = (cx + round(dc * radius * 0.6), cy + round(dr * radius * 0.6))
         pygame.draw.circle(surface, palette.OUTLINE, nose, max(1, radius // 3))
@@ -273,3 +319,36 @@ def fit_surface(surface: pygame.Surface, box: tuple[int, int]) -> pygame.Surface
         return surface
     scale = min(box[0] / w, box[1] / h)
     return pygame.transform.scale(surface, (max(1, int(w * scale)), max(1, int(h * scale))))
+
+
+def draw_conflict(surface: pygame.Surface, cell: tuple[int, int], tile: int, offset=(0, 0)) -> None:
+    """A conflicting cell of a refused merge: a square frame with a slash, in its own colour
+    (a frame and a slash, so it is not taken for a start X or a target's brackets)."""
+    x, y = cell[1] * tile + offset[0], cell[0] * tile + offset[1]
+    rect = pygame.Rect(x, y, tile, tile)
+    width = max(1, tile // 6)
+    pygame.draw.rect(surface, palette.OUTLINE, rect, width + 1)
+    pygame.draw.rect(surface, palette.REFUSED, rect.inflate(-2, -2), width)
+    if tile >= 6:
+        pygame.draw.line(surface, palette.REFUSED, rect.bottomleft, rect.topright, width)
+
+
+def draw_number(
+    surface: pygame.Surface, label: pygame.Surface, top_left: tuple[int, int], tile: int, offset
+) -> None:
+    """A merge's number on a dark chip just inside its matched window's top-left corner."""
+    x, y = top_left[1] * tile + offset[0], top_left[0] * tile + offset[1]
+    box = label.get_rect(topleft=(x + 2, y + 2))
+    surface.fill(palette.OUTLINE, box.inflate(4, 0))
+    surface.blit(label, box)
+
+
+def draw_robot_number(
+    surface: pygame.Surface, label: pygame.Surface, cell: tuple[int, int], tile: int, offset
+) -> None:
+    """The robot's number beside its disc (up and right), so robots differ beyond colour."""
+    cx, cy = cell_centre(cell, tile)
+    radius = max(4, int(tile * 0.4))
+    box = label.get_rect(bottomleft=(cx + offset[0] + radius - 1, cy + offset[1] - radius + 3))
+    surface.fill(palette.OUTLINE, box.inflate(2, 0))
+    surface.blit(label, box)

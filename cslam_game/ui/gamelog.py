@@ -1,0 +1,106 @@
+"""The log column's lines: what happened, worded once (merges, undos, the end).
+
+Plain data and wording, no drawing: ``hud.draw_log`` shows the lines, the
+controller adds them as the run's events arrive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..core.result import MergeRecord, RefusalRecord
+from ..wording import counted
+from . import palette
+
+LOG_LINES = 200
+#: the text of the line a restart leaves between two runs
+DIVIDER = "─" * 6 + " new run " + "─" * 6
+
+Colour = tuple[int, int, int]
+
+
+@dataclass
+class GameLog:
+    """The newest ``LOG_LINES`` lines with their colours and steps.
+
+    A line of the current run carries the step it tells of: looking at the past
+    shows only the lines up to the shown step, so the log reads as it did then.
+    ``scroll`` counts lines up from the newest shown (the mouse wheel).
+    """
+
+    lines: list[tuple[str, Colour]] = field(default_factory=list)
+    steps: list[int | None] = field(default_factory=list)  #: None: an earlier run's line
+    scroll: int = 0
+
+    def add(self, line: str, colour: Colour = palette.TEXT, step: int | None = None) -> None:
+        self.lines.append((line, colour))
+        self.steps.append(step)
+        del self.lines[:-LOG_LINES], self.steps[:-LOG_LINES]
+        if self.scroll:
+            self.scroll = min(self.scroll + 1, len(self.lines) - 1)
+
+    def new_run(self, divider: bool) -> None:
+        """The lines so far belong to an ended run; ``divider``: draw a line under them."""
+        self.steps = [None] * len(self.lines)
+        if divider and self.lines and self.lines[-1][0] != DIVIDER:
+            self.add(DIVIDER, palette.TEXT_DIM)
+        self.scroll = 0
+
+    def scroll_by(self, lines: int) -> None:
+        """Positive: back toward older lines; the view never leaves the log."""
+        self.scroll = max(0, min(self.scroll + lines, max(len(self.lines) - 1, 0)))
+
+    def upto(self, step: int) -> list[tuple[str, Colour]]:
+        """The lines as they stood when ``step`` was the newest step."""
+        return [line for line, at in zip(self.lines, self.steps) if at is None or at <= step]
+
+    def visible(self, step: int, fit: int) -> list[tuple[str, Colour]]:
+        """The ``fit`` lines to show at ``step``, ending ``scroll`` lines above the newest."""
+        if fit <= 0:
+            return []
+        lines = self.upto(step)
+        end = max(len(lines) - self.scroll, min(fit, len(lines)))
+        return lines[max(0, end - fit) : end]
+
+    # list-like reading, as tests and older code use ``app.log``
+    def __len__(self) -> int:
+        return len(self.lines)
+
+    def __getitem__(self, index):
+        return self.lines[index]
+
+    def __iter__(self):
+        return iter(self.lines)
+
+
+def members_text(rec: MergeRecord) -> tuple[str, str]:
+    """The robots of both sides of a merge, as the log names them ("1,5" and "4")."""
+    a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
+    b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+    return a, b
+
+
+def merge_line(rec: MergeRecord, number: int | None = None) -> tuple[str, Colour]:
+    """``#2 step 37: 1 + 3 at 80%, correct`` (or WRONG, in the wrong-merge colour); the
+    number is the one on the merge's matched windows."""
+    a, b = members_text(rec)
+    verdict = "correct" if rec.correct else "WRONG"
+    colour = palette.TEXT if rec.correct else palette.MATCH_WRONG
+    head = f"#{number} " if number is not None else ""
+    return f"{head}step {rec.step}: {a} + {b} at {rec.percent:.0f}%, {verdict}", colour
+
+
+def undone_line(rec: MergeRecord, step: int) -> tuple[str, Colour]:
+    a, b = members_text(rec)
+    return f"step {step}: merge of {a} + {b} (step {rec.step}) undone", palette.MATCH_WRONG
+
+
+def refusal_line(rec: RefusalRecord) -> tuple[str, Colour]:
+    """``step 37: 1 + 3 at 80 %: refused, 2 conflicting cells`` (or the guard's reason)."""
+    a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
+    b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+    if rec.reason == "conflict":
+        why = f"refused, {counted(rec.conflicts, 'conflicting cell')}"
+    else:
+        why = f"refused by the guard ({rec.reason})"
+    return f"step {rec.step}: {a} + {b} at {rec.percent:.0f} %: {why}", palette.REFUSED
