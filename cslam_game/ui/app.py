@@ -8,6 +8,7 @@ interactively or headless, ``command.py`` is the ``cslam-game`` command line
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pygame
@@ -429,3 +430,7 @@ def main(argv: list[str] | None = None) -> int:
     from .command import main as command_main
 
     return command_main(argv)
+
+
+if __name__ == "__main__":  # pragma: no cover - ``python -m cslam_game.ui.app``
+    sys.exit(main())
