@@ -4,7 +4,7 @@ the shown step (also in the past)."""
 from __future__ import annotations
 
 import pygame
-from golden import scenes
+from golden.scenes import stepped_app as stepped
 
 from cslam_game.config import SimConfig
 from cslam_game.core import inspection as ins
@@ -16,18 +16,8 @@ def key(k: int) -> pygame.event.Event:
     return pygame.event.Event(pygame.KEYDOWN, key=k, mod=0, unicode="", scancode=0)
 
 
-def stepped(steps: int):
-    app = scenes.headless_app(CONFIG, (1280, 800))
-    app.paused = True
-    app.update(0.0)
-    for _ in range(steps):
-        app.step_once()
-        app.update(0.3)
-    return app
-
-
 def test_i_cycles_the_unmerged_pairs_best_first_then_closes():
-    app = stepped(15)
+    app = stepped(CONFIG, 15, (1280, 800))
     try:
         pairs = [(a + 1, b + 1) for (a, b), _ in app.stats.percents(app.snapshot)]
         assert len(pairs) == len(app.snapshot.groups) * (len(app.snapshot.groups) - 1) // 2
@@ -43,10 +33,10 @@ def test_i_cycles_the_unmerged_pairs_best_first_then_closes():
 
 
 def test_a_refusal_step_shows_refused_with_the_records_cells_and_esc_closes():
-    probe = stepped(60)
+    probe = stepped(CONFIG, 60, (1280, 800))
     rec = probe.runner.sim.refusals[0]
     probe.close()
-    app = stepped(rec.step)
+    app = stepped(CONFIG, rec.step, (1280, 800))
     try:
         app.inspector.open(rec.robots)
         app.draw()
@@ -64,7 +54,7 @@ def test_a_refusal_step_shows_refused_with_the_records_cells_and_esc_closes():
 
 
 def test_clicking_a_best_match_entry_opens_that_pair():
-    app = stepped(12)
+    app = stepped(CONFIG, 12, (1280, 800))
     try:
         app.draw()
         name, rect = app.pair_rects[0]
@@ -77,10 +67,10 @@ def test_clicking_a_best_match_entry_opens_that_pair():
 
 
 def test_the_verdict_follows_the_shown_step_forward_and_back():
-    probe = stepped(40)
+    probe = stepped(CONFIG, 40, (1280, 800))
     first = probe.snapshot.merges[0]
     probe.close()
-    app = stepped(first.step - 1)
+    app = stepped(CONFIG, first.step - 1, (1280, 800))
     try:
         app.inspector.open(first.robots)
         assert app.inspector.result(app.snapshot).verdict != ins.MERGED
@@ -97,7 +87,7 @@ def test_the_verdict_follows_the_shown_step_forward_and_back():
 def test_while_running_the_verdict_is_refreshed_at_most_once_a_second():
     from cslam_game.ui.inspector import REFRESH_S, Inspector
 
-    app = stepped(5)
+    app = stepped(CONFIG, 5, (1280, 800))
     try:
         inspector = Inspector()
         inspector.open((1, 2))

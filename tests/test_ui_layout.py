@@ -6,22 +6,13 @@ from __future__ import annotations
 import pygame
 import pytest
 from golden import scenes
+from golden.scenes import stepped_app
 
 from cslam_game.config import SimConfig
 from cslam_game.ui import hud, layout
 
 SIZES = [(640, 400), (1280, 800), (1920, 1080), (2560, 1440)]
 CONFIG = SimConfig(map="map1", robots=16, seed=0)
-
-
-def stepped(size):
-    app = scenes.headless_app(CONFIG, size)
-    app.paused = True
-    app.update(0.0)
-    for _ in range(60):
-        app.step_once()
-        app.update(0.3)
-    return app
 
 
 def record_text(app) -> list[pygame.Rect]:
@@ -43,7 +34,7 @@ def record_text(app) -> list[pygame.Rect]:
 
 @pytest.mark.parametrize("size", SIZES)
 def test_regions_do_not_overlap_and_text_stays_inside(size):
-    app = stepped(size)
+    app = stepped_app(CONFIG, 60, size)
     try:
         lay = app.layout
         texts = record_text(app)
@@ -79,7 +70,7 @@ def test_regions_do_not_overlap_and_text_stays_inside(size):
 def test_text_and_widgets_grow_with_the_window():
     heights = {}
     for size in ((1280, 800), (2560, 1440)):
-        app = stepped(size)
+        app = stepped_app(CONFIG, 60, size)
         try:
             heights[size] = (app.text.line(hud.SMALL), app.panel.row_h, app.layout.status.height)
         finally:
@@ -90,7 +81,7 @@ def test_text_and_widgets_grow_with_the_window():
 
 
 def test_long_log_lines_wrap_instead_of_being_cut():
-    app = stepped((1280, 800))
+    app = stepped_app(CONFIG, 60, (1280, 800))
     try:
         long = "step 99: 1,2,3,4,5,6,7,8 + 9,10,11,12,13,14,15,16 at 100 %: refused, 85 cells"
         app.add_log(long)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pygame
 from golden import scenes
+from golden.scenes import stepped_app as stepped
 
 from cslam_game.config import SimConfig
 from cslam_game.ui import palette
@@ -12,16 +13,6 @@ from cslam_game.ui.controller import FLASH_STEPS
 
 #: README's first run: map1, seed 0; the engine refuses merges here (issue 11's example)
 CONFIG = SimConfig(map="map1", robots=5, seed=0)
-
-
-def stepped(config: SimConfig, steps: int):
-    app = scenes.headless_app(config)
-    app.paused = True
-    app.update(0.0)
-    for _ in range(steps):
-        app.step_once()
-        app.update(0.3)
-    return app
 
 
 def test_every_refusal_has_one_log_line_and_the_counts_agree():

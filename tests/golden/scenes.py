@@ -89,6 +89,17 @@ def headless_app(config: SimConfig, size=WINDOW_SIZE):
     return app
 
 
+def stepped_app(config: SimConfig, steps: int, size=WINDOW_SIZE):
+    """A paused App after ``steps`` single steps, each followed by a frame's update."""
+    app = headless_app(config, size)
+    app.paused = True
+    app.update(0.0)
+    for _ in range(steps):
+        app.step_once()
+        app.update(0.3)
+    return app
+
+
 def render_window(steps: int = WINDOW_STEPS):
     """The whole window after ``steps`` steps of ``window_config()``, drawn headless."""
     from cslam_game.ui.modes import RECORD_DT
