@@ -181,24 +181,47 @@ def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = BLOCK
     scored exactly by comparing their cells (or, when many pass, by the one-hot
     product), so the result is exact.
     """
+    parts = list(pair_blocks(x, ia, y, jb, Need(need), block))
+    if len(parts) == 1:
+        return parts[0]
+    if not parts:
+        return _NO_PAIRS
+    return tuple(np.concatenate([part[k] for part in parts]) for k in range(3))
+
+
+@dataclass
+class Need:
+    """The fewest agreeing cells a pair must have; a consumer of ``pair_blocks`` may raise
+    it between blocks (pairs below what it keeps need not be scored at all)."""
+
+    cells: int
+
+
+def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int = BLOCK):
+    """``pairs_at_least`` in blocks of rows of ``x``, each (i, j, agree) as there (i into
+    the subset), reading ``need.cells`` anew before each block.
+
+    Memory stays bounded by the block (the AND image, ``block`` bytes) and what the
+    consumer keeps, however many pairs reach ``need``.
+    """
     if len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS:  # whole lists: cheap one-hot rows
-        return _pairs_scored(x, ia, y, jb, need)
+        got = _pairs_scored(x, ia, y, jb, max(need.cells, 1))
+        if len(got[0]):
+            yield got
+        return
     xb, xs = (x.bits(), x.sure()) if ia is None else (x.bits()[ia], sure_cells(x.cells[ia]))
     yb, ys = (y.bits(), y.cells) if jb is None else (y.bits()[jb], y.cells[jb])
     if not len(xs) or not len(ys):
-        return _NO_PAIRS
+        return
     channels = max(x.channels(), y.channels())
     y_hot = (y, jb)  # for B's one-hot rows, should a block need them
     step = max(1, block // (8 * len(ys) * xb.shape[1]))  # bytes of the AND image
-    if len(xs) <= step:
-        return _block_pairs(xb, xs, yb, ys, need, channels, y_hot)
-    starts = range(0, len(xs), step)
-    parts = [
-        _block_pairs(xb[k : k + step], xs[k : k + step], yb, ys, need, channels, y_hot)
-        for k in starts
-    ]
-    i = np.concatenate([part[0] + k for part, k in zip(parts, starts)])
-    return i, np.concatenate([part[1] for part in parts]), np.concatenate([p[2] for p in parts])
+    for k in range(0, len(xs), step):
+        i, j, agree = _block_pairs(
+            xb[k : k + step], xs[k : k + step], yb, ys, max(need.cells, 1), channels, y_hot
+        )
+        if len(i):
+            yield i + k, j, agree
 
 
 _NO_PAIRS = (np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0, np.intp))
@@ -210,13 +233,23 @@ def _block_pairs(xb, xs, yb, ys, need: int, channels: int, y_hot):
     i, j = nonzero_2d(_common_bits(xb, yb) >= need)
     if len(i) == 0:
         return _NO_PAIRS
-    if len(i) > GATHER_SHARE * len(xs) * len(ys):
+    if len(i) > GATHER_SHARE * len(xs) * len(ys) and onehot_fits(len(ys), xs.shape[1], channels):
         y, jb = y_hot
         y_rows = y.onehot(channels) if jb is None else onehot(ys, channels)
         return _reaching_scores(onehot(xs, channels) @ y_rows.T, need)
     agree = (xs[i] == ys[j]).sum(axis=1)
     keep = np.flatnonzero(agree >= need)
     return i[keep], j[keep], agree[keep]
+
+
+#: bytes of one list's one-hot rows at most (else pairs are scored by gathering cells:
+#: a whole-maze map's four turns at WS 8 would hold ~250 MB of them per map version)
+ONEHOT_BYTES = 1 << 25
+
+
+def onehot_fits(windows: int, size: int, channels: int) -> bool:
+    """Are the one-hot rows of this many windows small enough to build (and cache)?"""
+    return windows * size * channels * 4 <= ONEHOT_BYTES
 
 
 def _common_bits(x: np.ndarray, y: np.ndarray) -> np.ndarray:

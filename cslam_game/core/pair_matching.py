@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .local_map import LocalMap
-from .matching import Match, Windows, best_match, box_sums, pairs_at_least
+from .matching import Match, Need, Windows, best_match, box_sums, pair_blocks, pairs_at_least
 from .rotation import TurnStack, turn_corners, turn_stack
 
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
@@ -90,7 +90,7 @@ class PairMatcher:
         if found is None:
             return None
         above, floors = found
-        if self.keeps(wa, stack.windows):
+        if self.keeps(wa, stack.windows) and floors is not False:
             floors = _floors(above, floors, self.ws, max(self.need, 1))
             if floors is not False:
                 kept = above if floors is None else above[above[:, 5] >= floors[above[:, 4]]]
@@ -126,40 +126,126 @@ class PairMatcher:
                 return None
             tops = _tops(_reaching(wa, None, wb, None, self.need), stack)
             return _listed(tops, wa, a, b, stack), None
+        low = max(self.need, 1)
         if seen is not None and seen.uid_a == a.uid and seen.uid_b == b.uid:
-            above = self._changed(a, b, wa, stack, seen)
-            if seen.floors is None or _holds(above, seen.floors, max(self.need, 1)):
-                return above, seen.floors
+            keeper = self._changed(a, b, wa, stack, seen)
+            above = keeper.rows()
+            if seen.floors is None or _holds(above, seen.floors, low):
+                return above, keeper.verdict()
             # else a turn's kept best is gone, and its pairs below the floor were not kept
         if pairs * ws**2 > MAX_FULL:
             return None
-        return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack), None
+        keeper = _Keeper(ws, low, None, b, stack)
+        for i, j, agree in pair_blocks(wa, None, wb, None, keeper.need):
+            keeper.add(_listed(_columns(i, j, agree), wa, a, b, stack))
+        return keeper.rows(), keeper.verdict()
 
-    def _changed(self, a, b, wa, stack: TurnStack, seen: _Checked) -> np.ndarray:
-        """The kept pairs still unchanged, and every changed pair reaching AP."""
+    def _changed(self, a, b, wa, stack: TurnStack, seen: _Checked) -> _Keeper:
+        """The kept pairs still unchanged, and every changed pair reaching AP (or the
+        turn's floor: pairs below it would not be kept)."""
         wb, ws = stack.windows, self.ws
         ca = changes_since(a, seen.cursor_a, seen.bounds_a, wa, ws)
         cb = changes_since(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
         kept = seen.above
         if len(kept) and (ca.touched is not None or cb.touched is not None):
             kept = kept[_unchanged(kept, a, b, ca, cb)]
-        if not len(ca.index) and not len(cb.index):
-            return kept
-        parts = [kept]
+        keeper = _Keeper(ws, max(self.need, 1), seen.floors, b, stack)
+        keeper.add(kept)
         if len(ca.index):  # A's dirty windows against every turned window of B
-            fresh = _reaching(wa, ca.index, wb, None, self.need)
-            if len(fresh):
-                fresh[:, 0] = ca.index[fresh[:, 0]]
-                parts.append(_listed(fresh, wa, a, b, stack))
+            for i, j, agree in pair_blocks(wa, ca.index, wb, None, keeper.need):
+                keeper.add(_listed(_columns(ca.index[i], j, agree), wa, a, b, stack))
         if len(cb.index):  # B's dirty windows (every turn) against A's clean ones, from B's side
             jb = np.flatnonzero(stack.tiled(cb.dirty))
-            flipped = _reaching(wb, jb, wa, None, self.need)
-            if len(flipped) and len(ca.index):
-                flipped = flipped[~ca.dirty[flipped[:, 1]]]
-            if len(flipped):
-                fresh = _columns(flipped[:, 1], jb[flipped[:, 0]], flipped[:, 2])
-                parts.append(_listed(fresh, wa, a, b, stack))
-        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+            for i, j, agree in pair_blocks(wb, jb, wa, None, keeper.need):
+                if len(ca.index):
+                    clean = ~ca.dirty[j]
+                    i, j, agree = i[clean], j[clean], agree[clean]
+                if len(i):
+                    keeper.add(_listed(_columns(j, jb[i], agree), wa, a, b, stack))
+        return keeper
+
+
+class _Keeper:
+    """Collects a comparison's window pairs (rows of ``_Checked.above``) as they stream
+    in, raising per-turn floors whenever the list grows long, so memory stays bounded
+    (``MAX_KEPT``, ``MAX_TIES``) however many pairs reach AP: a pair below its turn's
+    floor is dropped at once, and ``need`` (what the next block must reach) follows
+    the lowest floor. Exact: a floor never passes its turn's top score.
+
+    Should even the tied top scores pass ``MAX_TIES``, each turn keeps only its first
+    best pair (SPEC's tie order) and the list is not kept for the next step
+    (``verdict`` False).
+    """
+
+    def __init__(self, ws: int, low: int, floors, b: LocalMap, stack: TurnStack):
+        self.ws, self.low, self.floors, self.b, self.stack = ws, low, floors, b, stack
+        self.need = Need(low if floors is None else max(low, self._lowest(floors)))
+        self.parts: list[np.ndarray] = []
+        self.size = 0
+        self.limit = 2 * MAX_KEPT  # rows held before the next thinning
+        self.overflow = False
+
+    def _lowest(self, floors: np.ndarray) -> int:
+        return int(min(floors[t] for t in self.stack.turns))
+
+    def add(self, rows: np.ndarray) -> None:
+        if self.floors is not None and len(rows):
+            rows = rows[rows[:, 5] >= self.floors[rows[:, 4]]]
+        if len(rows):
+            self.parts.append(rows)
+            self.size += len(rows)
+            if self.size > self.limit:
+                self._thin()
+
+    def _thin(self) -> None:
+        above = self.rows()
+        floors = _floors(above, self.floors, self.ws, self.low)
+        if floors is None:
+            self.limit = 2 * max(MAX_KEPT, self.size)
+            return
+        if floors is False:  # the tops alone are too many: each turn's first best only
+            self.overflow = True
+            floors = _tops_floors(above, self.floors, self.low)
+            above = _first_rows(above[above[:, 5] >= floors[above[:, 4]]], self.b, self.ws)
+        else:
+            above = above[above[:, 5] >= floors[above[:, 4]]]
+        self.floors, self.parts, self.size = floors, [above], len(above)
+        self.limit = 2 * max(MAX_KEPT, self.size)
+        self.need.cells = max(self.need.cells, self._lowest(floors))
+
+    def rows(self) -> np.ndarray:
+        if not self.parts:
+            return np.zeros((0, 6), np.intp)
+        if len(self.parts) > 1:
+            self.parts = [np.concatenate(self.parts)]
+        return self.parts[0]
+
+    def verdict(self):
+        """The floors the rows obey (None: every pair reaching AP), or False: keep nothing."""
+        if self.overflow:
+            return False
+        return self.floors
+
+
+def _tops_floors(above: np.ndarray, floors, low: int) -> np.ndarray:
+    """Per turn: its top score among ``above`` (``low`` for a turn without pairs), never
+    below the old floors."""
+    top = np.full(4, low, np.intp)
+    np.maximum.at(top, above[:, 4], above[:, 5])
+    return top if floors is None else np.maximum(top, floors)
+
+
+def _first_rows(above: np.ndarray, b: LocalMap, ws: int) -> np.ndarray:
+    """Per turn, the first of its pairs at its top score (``_first_best``'s order)."""
+    keep = []
+    for k in np.unique(above[:, 4]).tolist():
+        rows = above[above[:, 4] == k]
+        ties = rows[rows[:, 5] == rows[:, 5].max()]
+        b_rows, b_cols = turn_corners(
+            ties[:, 2] + b.origin[0], ties[:, 3] + b.origin[1], b.shape, ws, k
+        )
+        keep.append(ties[np.lexsort((b_cols, b_rows, ties[:, 1], ties[:, 0]))[:1]])
+    return np.concatenate(keep) if keep else above
 
 
 def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
