@@ -31,6 +31,12 @@ MAX_KEPT = 20_000
 #: ... but each turn's top score alone, up to this many pairs: listing them afresh every
 #: step would cost far more
 MAX_TIES = 10 * MAX_KEPT
+#: without the merge guard a pair keeps only each turn's top-scoring pairs (cap 0): the
+#: best can only change where a window changed, and a kept best that vanishes (a score
+#: falls only when sensing overwrites a wrong map) lists the pair afresh
+TOPS = 0
+#: a streamed list is thinned only once it holds this many rows
+THIN_MIN = 256
 #: a first full listing costlier than this many comparisons falls back to the full matcher
 MAX_FULL = 1 << 32
 
@@ -60,8 +66,11 @@ class PairMatcher:
     the bookkeeping (dirty masks, kept pairs) is done once for all turns.
     """
 
-    def __init__(self, ws: int, need: int):
+    def __init__(self, ws: int, need: int, every: bool = False):
         self.ws, self.need = ws, need
+        #: pairs kept between steps: ``every`` pair reaching AP up to ``MAX_KEPT`` (the
+        #: merge guard reads them all), else each turn's top-scoring pairs only (``TOPS``)
+        self.cap = None if every else TOPS
         self._checked: _Checked | None = None
 
     def keeps(self, wa: Windows, wb: Windows) -> bool:
@@ -91,7 +100,7 @@ class PairMatcher:
             return None
         above, floors = found
         if self.keeps(wa, stack.windows) and floors is not False:
-            floors = _floors(above, floors, self.ws, max(self.need, 1))
+            floors = _floors(above, floors, self.ws, max(self.need, 1), self.cap)
             if floors is not False:
                 kept = above if floors is None else above[above[:, 5] >= floors[above[:, 4]]]
                 bounds = a.frame_bounds(), b.frame_bounds()
@@ -135,7 +144,7 @@ class PairMatcher:
             # else a turn's kept best is gone, and its pairs below the floor were not kept
         if pairs * ws**2 > MAX_FULL:
             return None
-        keeper = _Keeper(ws, low, None, b, stack)
+        keeper = _Keeper(ws, low, None, b, stack, self.cap)
         for i, j, agree in pair_blocks(wa, None, wb, None, keeper.need):
             keeper.add(_listed(_columns(i, j, agree), wa, a, b, stack))
         return keeper.rows(), keeper.verdict()
@@ -149,7 +158,7 @@ class PairMatcher:
         kept = seen.above
         if len(kept) and (ca.touched is not None or cb.touched is not None):
             kept = kept[_unchanged(kept, a, b, ca, cb)]
-        keeper = _Keeper(ws, max(self.need, 1), seen.floors, b, stack)
+        keeper = _Keeper(ws, max(self.need, 1), seen.floors, b, stack, self.cap)
         keeper.add(kept)
         if len(ca.index):  # A's dirty windows against every turned window of B
             for i, j, agree in pair_blocks(wa, ca.index, wb, None, keeper.need):
@@ -177,12 +186,13 @@ class _Keeper:
     (``verdict`` False).
     """
 
-    def __init__(self, ws: int, low: int, floors, b: LocalMap, stack: TurnStack):
+    def __init__(self, ws: int, low: int, floors, b: LocalMap, stack: TurnStack, cap=None):
         self.ws, self.low, self.floors, self.b, self.stack = ws, low, floors, b, stack
+        self.cap = MAX_KEPT if cap is None else cap
         self.need = Need(low if floors is None else max(low, self._lowest(floors)))
         self.parts: list[np.ndarray] = []
         self.size = 0
-        self.limit = 2 * MAX_KEPT  # rows held before the next thinning
+        self.limit = self._limit(0)  # rows held before the next thinning
         self.overflow = False
 
     def _lowest(self, floors: np.ndarray) -> int:
@@ -199,9 +209,9 @@ class _Keeper:
 
     def _thin(self) -> None:
         above = self.rows()
-        floors = _floors(above, self.floors, self.ws, self.low)
+        floors = _floors(above, self.floors, self.ws, self.low, self.cap)
         if floors is None:
-            self.limit = 2 * max(MAX_KEPT, self.size)
+            self.limit = self._limit(self.size)
             return
         if floors is False:  # the tops alone are too many: each turn's first best only
             self.overflow = True
@@ -210,8 +220,12 @@ class _Keeper:
         else:
             above = above[above[:, 5] >= floors[above[:, 4]]]
         self.floors, self.parts, self.size = floors, [above], len(above)
-        self.limit = 2 * max(MAX_KEPT, self.size)
+        self.limit = self._limit(self.size)
         self.need.cells = max(self.need.cells, self._lowest(floors))
+
+    def _limit(self, size: int) -> int:
+        """Thin again when the list doubles (at least ``THIN_MIN`` rows)."""
+        return 2 * max(self.cap, size, THIN_MIN)
 
     def rows(self) -> np.ndarray:
         if not self.parts:
@@ -248,19 +262,24 @@ def _first_rows(above: np.ndarray, b: LocalMap, ws: int) -> np.ndarray:
     return np.concatenate(keep) if keep else above
 
 
-def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
-    """Per-turn floors that keep ``MAX_KEPT`` pairs of ``above`` at most (None: keep
-    all; ``above`` holds pairs scoring ``low`` or more).
+def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int, cap=None):
+    """Per-turn floors that keep ``cap`` (default ``MAX_KEPT``) pairs of ``above`` at
+    most (None: keep all; ``above`` holds pairs scoring ``low`` or more).
 
     A common threshold rises from the current floors until few enough pairs
     score it, but a turn's floor never passes its own top score, so every turn
     keeps its best pairs; if even the top scores alone pass ``MAX_KEPT``, those
     (up to ``MAX_TIES``; else False: keep nothing).
     """
-    if len(above) <= MAX_KEPT:
+    cap = MAX_KEPT if cap is None else cap
+    if len(above) <= cap:
         return floors
     if floors is None:
         floors = np.full(4, low)
+    if cap == 0:  # each turn's top scores only (the threshold below would climb to them)
+        raised = _tops_floors(above, floors, low)
+        kept = np.count_nonzero(above[:, 5] >= raised[above[:, 4]])
+        return raised if kept <= MAX_TIES else False
     size = ws * ws + 1
     counts = np.bincount(above[:, 4] * size + above[:, 5], minlength=4 * size).reshape(4, size)
     at_least = counts[:, ::-1].cumsum(axis=1)[:, ::-1]  # [turn, s]: pairs scoring s or more
@@ -268,7 +287,7 @@ def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
     for threshold in range(int(floors.min()), size):
         raised = np.maximum(floors, np.minimum(threshold, top))
         kept = at_least[np.arange(4), raised].sum()
-        if kept <= MAX_KEPT:
+        if kept <= cap:
             return raised
     return raised if kept <= MAX_TIES else False  # the tops alone: keep them if we can
 

@@ -284,7 +284,9 @@ class Simulation:
         t0 = time.perf_counter()
         matcher = self._pair_matchers.get(key)
         if matcher is None:
-            matcher = self._pair_matchers[key] = TurnMatcher(self.config.ws, self.need, self.turns)
+            matcher = self._pair_matchers[key] = TurnMatcher(
+                self.config.ws, self.need, self.turns, every=self.guard
+            )
         match = matcher.match(
             ga.map, gb.map, self._windows(ga.map), self._windows(gb.map), self._turn_cache
         )

@@ -40,9 +40,11 @@ class TurnMatch:
 class TurnMatcher:
     """Exact AP-thresholded matching of one pair of maps over the given turns of B."""
 
-    def __init__(self, ws: int, need: int, turns: tuple[int, ...] = (0, 1, 2, 3)):
+    def __init__(
+        self, ws: int, need: int, turns: tuple[int, ...] = (0, 1, 2, 3), every: bool = False
+    ):
         self.ws, self.need, self.turns = ws, need, turns
-        self._pairs = PairMatcher(ws, need)
+        self._pairs = PairMatcher(ws, need, every)  # every: keep all pairs (the merge guard)
 
     def match(
         self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, cache: TurnCache
