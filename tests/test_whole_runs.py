@@ -36,8 +36,8 @@ def brute_best(a: np.ndarray, b: np.ndarray, ws: int):
     if min(*a.shape, *b.shape) < ws:
         return None
     scores = brute_scores(a, b, ws)
-    i, j, k, l = np.unravel_index(int(scores.argmax()), scores.shape)  # first maximum
-    return int(scores[i, j, k, l]), (int(i), int(j)), (int(k), int(l))
+    at = np.unravel_index(int(scores.argmax()), scores.shape)  # the first maximum
+    return int(scores[at]), (int(at[0]), int(at[1])), (int(at[2]), int(at[3]))
 
 
 class ReferenceMatching:
@@ -91,11 +91,10 @@ class _GuardPairs:
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa, wb) -> np.ndarray:
         scores = brute_scores(a.grid, b.grid, self.ws)
-        i, j, k, l = np.nonzero(scores >= self.need)
-        return np.stack(
-            [i - a.origin[0], j - a.origin[1], k - b.origin[0], l - b.origin[1], scores[i, j, k, l]],
-            axis=1,
-        ).astype(np.intp)
+        at = np.nonzero(scores >= self.need)
+        (ra, ca), (rb, cb) = a.origin, b.origin
+        rows = [at[0] - ra, at[1] - ca, at[2] - rb, at[3] - cb, scores[at]]
+        return np.stack(rows, axis=1).astype(np.intp)
 
 
 def outcome(sim: Simulation) -> tuple:

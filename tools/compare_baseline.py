@@ -40,7 +40,9 @@ def configurations(quick: bool) -> list[dict]:
     for seed in seeds:
         out.append(dict(map="maze61", robots=5, seed=seed))
         out.append(dict(map="maze61", robots=5, seed=seed, headings="random"))
-        out.append(dict(map="maze61", robots=8, seed=seed, strategy="coordinated", merge_guard=True))
+        out.append(
+            dict(map="maze61", robots=8, seed=seed, strategy="coordinated", merge_guard=True)
+        )
         out.append(dict(map="maze61", robots=6, seed=seed, comm_range=10, comm_loss=0.2))
         out.append(dict(map="rooms2", robots=8, seed=seed, ws=8, ap=28, headings="random"))
         out.append(dict(map="map3", robots=5, seed=seed, ws=2, ap=0, headings="random"))
@@ -107,6 +109,7 @@ def main() -> int:
         total["baseline"] += old["cpu"]
         total["now"] += new["cpu"]
         shared = [k for k in old["behaviour"] if k in new["behaviour"]]  # fields added later
+        ratio = old["cpu"] / max(new["cpu"], 1e-9)
         same = old["maps"] == new["maps"] and all(  # (other work) are not the baseline's
             old["behaviour"][k] == new["behaviour"][k] for k in shared
         )
@@ -114,7 +117,7 @@ def main() -> int:
         print(
             f"{'same' if same else 'DIFFERENT':9s} {json.dumps(spec)}: "
             f"{new['behaviour']['steps']} steps, {len(new['behaviour']['merges'])} merges; "
-            f"cpu {old['cpu']:.2f} s -> {new['cpu']:.2f} s (x{old['cpu'] / max(new['cpu'], 1e-9):.2f})",
+            f"cpu {old['cpu']:.2f} s -> {new['cpu']:.2f} s (x{ratio:.2f})",
             flush=True,
         )
         if not same:
