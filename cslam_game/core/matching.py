@@ -173,7 +173,7 @@ DIRECT_CELLS = 1 << 14
 GATHER_SHARE = 0.15
 
 
-def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int = BLOCK):
+def pairs_at_least(x: Windows, ia, y: Windows, jb, need: int, block: int | None = None):
     """Window pairs agreeing on at least ``need`` >= 1 cells: (i, j, agree), row-major.
 
     ``ia``/``jb`` select subsets (None: all); i and j index the subsets. The wall /
@@ -197,7 +197,7 @@ class Need:
     cells: int
 
 
-def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int = BLOCK):
+def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int | None = None):
     """``pairs_at_least`` in blocks of rows of ``x``, each (i, j, agree) as there (i into
     the subset), reading ``need.cells`` anew before each block.
 
@@ -215,6 +215,7 @@ def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int = BLOCK):
         return
     channels = max(x.channels(), y.channels())
     y_hot = (y, jb)  # for B's one-hot rows, should a block need them
+    block = BLOCK if block is None else block
     step = max(1, block // (8 * len(ys) * xb.shape[1]))  # bytes of the AND image
     for k in range(0, len(xs), step):
         i, j, agree = _block_pairs(

@@ -113,16 +113,16 @@ class PairMatcher:
         return best
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
-        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing).
-
-        For the merge guard, which runs with north headings only (turn 0).
+        """The window pairs reaching AP the merge guard needs, as (A frame row, col, B
+        frame row, col, agreeing): every pair, or at least each translation's best
+        (``pairs_reaching``), which is all the guard's ``candidates`` reads.
         """
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             current = (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log))
             if current and seen.floors is None:  # every pair reaching AP
                 return seen.above[:, [0, 1, 2, 3, 5]]
-        return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
+        return pairs_reaching(a, b, wa, wb, self.need)
 
     def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None):
         """(window pairs, floors): per turn, every pair reaching AP now, or at least all
@@ -432,6 +432,35 @@ def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
 def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.ndarray:
     """Window index pairs -> frame coordinates of both windows, with the score (B unturned)."""
     return _listed(pairs, wa, a, b, turn_stack(wb, "", (0,)))[:, [0, 1, 2, 3, 5]]
+
+
+def pairs_reaching(a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, need: int) -> np.ndarray:
+    """Window pairs reaching ``need`` as the merge guard takes them (A frame row, col, B
+    frame row, col, agreeing; ``wb`` as B's windows read, turned or not): every pair
+    while they are few, else at least the best pair of each translation (most
+    agreeing, then row-major A window: ``guard.candidates``'s order), so memory stays
+    bounded by the number of translations however many pairs reach ``need``.
+    """
+    parts, size, limit = [], 0, 2 * MAX_KEPT
+    for i, j, agree in pair_blocks(wa, None, wb, None, Need(max(need, 1))):
+        parts.append(_frames(_columns(i, j, agree), wa, wb, a, b))
+        size += len(i)
+        if size > limit:
+            parts = [best_per_translation(np.concatenate(parts))]
+            size = len(parts[0])
+            limit = 2 * max(MAX_KEPT, size)
+    if not parts:
+        return np.zeros((0, 5), np.intp)
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+
+def best_per_translation(pairs: np.ndarray) -> np.ndarray:
+    """Of rows (A frame row, col, B frame row, col, agreeing), each translation's first
+    best: most agreeing, then A's window row-major (B's then follows from the offset)."""
+    order = np.lexsort((pairs[:, 3], pairs[:, 2], pairs[:, 1], pairs[:, 0], -pairs[:, 4]))
+    ranked = pairs[order]
+    _, first = np.unique(ranked[:, 0:2] - ranked[:, 2:4], axis=0, return_index=True)
+    return ranked[np.sort(first)]
 
 
 def _unchanged(above, a: LocalMap, b: LocalMap, ca: Changes, cb: Changes) -> np.ndarray:

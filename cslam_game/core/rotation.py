@@ -185,6 +185,11 @@ class TurnCache:
             cached = self._maps[key] = (local.version, turned_map(local, self.table_name, k))
         return cached[1]
 
+    def keep_only(self, uids: set[int]) -> None:
+        """Drop the turned copies of every map not in ``uids`` (maps replaced by an undo)."""
+        for key in [key for key in self._maps if key[0] not in uids]:
+            del self._maps[key]
+
     def forget(self, *uids: int) -> None:
         """Drop the turned copies of maps that are gone (merged into another)."""
         for uid in uids:

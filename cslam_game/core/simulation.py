@@ -245,6 +245,11 @@ class Simulation:
             for cache in (self._pair_matchers, self._match_cache):
                 for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
                     del cache[key]
+        maps = {g.map.uid for g in self.groups}  # maps replaced by an undo (merge guard)
+        if len(self._window_cache) > len(maps):
+            for uid in [u for u in self._window_cache if u not in maps]:
+                del self._window_cache[uid]
+            self._turn_cache.keep_only(maps)
 
     def _proposal(self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None):
         """(frame offset, agreeing cells, window A, window B) to merge at, or None.

@@ -1,6 +1,6 @@
 """Whole runs of this checkout against the original code: same steps, merges, offsets, maps.
 
-    python tools/compare_baseline.py [--baseline /work/wt/baseline] [--quick] [--only SUBSTR]
+    python tools/compare_speed.py [--baseline /work/wt/baseline] [--quick] [--only SUBSTR]
 
 Each configuration runs in two subprocesses, one with ``PYTHONPATH`` at the
 baseline checkout (the code before the speed work, commit f148e91) and one at

@@ -1,0 +1,131 @@
+"""Matching stays within a memory bound at low AP, and long runs keep no dead maps.
+
+At WS 8 and AP 28 most window pairs of two maze maps reach AP: listing them all
+took 5.75 GB on maze61 with 16 robots. Pairs now stream in blocks and only the
+best are kept (``pair_matching._Keeper``), so a step's peak stays small.
+"""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cslam_game import SimConfig, Simulation
+from cslam_game.core import matching, pair_matching
+from cslam_game.core.guard import candidates
+from cslam_game.core.local_map import UNKNOWN, YELLOW, LocalMap
+from cslam_game.core.matching import best_match, candidate_windows, required_agree
+from cslam_game.core.pair_matching import PairMatcher, pairs_reaching
+from tests.reference import reference_best_match
+
+#: traced bytes one step may allocate at its peak (the code before took 178 MB here)
+STEP_PEAK = 40 * 2**20
+
+
+def test_a_low_ap_run_with_random_headings_stays_within_a_memory_bound():
+    """The resource cliff in small: WS 8, AP 20, random headings on maze61 (4 robots,
+    150 steps). Before streaming, a step's peak grew with the listed pairs to 178 MB."""
+    sim = Simulation(SimConfig(map="maze61", robots=4, ws=8, ap=20, headings="random", seed=1))
+    tracemalloc.start()
+    try:
+        peak = 0
+        for _ in range(150):
+            tracemalloc.reset_peak()
+            sim.step()
+            peak = max(peak, tracemalloc.get_traced_memory()[1])
+        held = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    assert sim.step_count == 150 and len(sim.groups) > 1  # still matching unmerged maps
+    assert peak < STEP_PEAK, f"a step peaked at {peak / 2**20:.0f} MB"
+    assert held < STEP_PEAK
+
+
+def test_caches_hold_only_the_live_maps_after_undone_merges():
+    """The merge guard undoes merges and replaces maps: their windows and turned copies
+    must go with them, or a long run keeps every map it ever had."""
+    for seed in range(3):
+        config = SimConfig(map="map1", robots=6, ws=3, ap=50, merge_guard=True, seed=seed)
+        sim = Simulation(config)
+        while not sim.finished:
+            sim.step()
+            live = {g.map.uid for g in sim.groups}
+            assert set(sim._window_cache) <= live
+            assert {uid for uid, _ in sim._turn_cache._maps} <= live
+        if sim.undone:
+            return
+    raise AssertionError("no run undid a merge: the test proves nothing")
+
+
+def test_streamed_guard_pairs_give_the_guard_the_same_candidates(monkeypatch):
+    """``pairs_reaching`` thins a long list to each translation's best pair: the guard's
+    ``candidates`` are those of the full list."""
+    rng = np.random.default_rng(5)
+    codes = np.array([UNKNOWN, YELLOW, -1, -1, 0, 1, 2], np.int8)
+    a = LocalMap(rng.choice(codes, size=(14, 13)), (3, 2))
+    b = LocalMap(rng.choice(codes, size=(12, 15)), (1, 4))
+    ws, need = 3, 2
+    wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
+    every = pairs_reaching(a, b, wa, wb, need)
+    assert len(every) > 2000  # every pair, unthinned
+    monkeypatch.setattr(pair_matching, "MAX_KEPT", 50)
+    monkeypatch.setattr(matching, "DIRECT_CELLS", 0)  # blocks of the bound's path
+    thinned = pair_matching.pairs_reaching(a, b, wa, wb, need)
+    assert len(thinned) < len(every)
+    assert np.array_equal(candidates(thinned), candidates(every))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(2, 4),
+    st.sampled_from([20, 50, 90]),
+    st.booleans(),
+    st.sampled_from([(1, 1), (1, 3), (256, 10**6)]),
+)
+def test_streamed_thinned_lists_track_the_reference(seed, ws, ap, every, thin):
+    """Random edits of two maps; pairs stream in blocks of one row and the list is
+    thinned (and, with ``MAX_TIES`` 1 or 3, cut to each turn's first best) after every
+    block: each answer must still be the plain loops'."""
+    thin_min, ties = thin
+    rng = np.random.default_rng(seed)
+    codes = [UNKNOWN, YELLOW, -1, 0, 1, 2]
+    maps = [LocalMap(rng.choice(codes, size=(ws + 2, ws + 3)).astype(np.int8), (1, 1))]
+    maps.append(LocalMap(maps[0].grid.copy(), (0, 2)))
+    need = required_agree(ap, ws)
+    matcher = PairMatcher(ws, need, every)
+    saved = (
+        pair_matching.INCREMENTAL_MIN,
+        pair_matching.MAX_KEPT,
+        pair_matching.MAX_TIES,
+        pair_matching.THIN_MIN,
+        matching.BLOCK,
+        matching.DIRECT_CELLS,
+    )
+    pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT = 0, 2
+    pair_matching.MAX_TIES, pair_matching.THIN_MIN = ties, thin_min
+    matching.BLOCK, matching.DIRECT_CELLS = 1, 0  # one window of A per block
+    try:
+        for _ in range(10):
+            for local in maps:
+                for _ in range(int(rng.integers(1, 4))):
+                    r, c = (int(v) for v in rng.integers(-3, 8, 2))
+                    local.set(r, c, int(rng.choice(codes[1:])))
+            a, b = maps
+            got = matcher.match(a, b, *(candidate_windows(m.grid, ws, need) for m in maps))
+            ref = reference_best_match(a.grid.tolist(), b.grid.tolist(), ws)
+            expected = ref if ref is not None and ref[0] >= need else None
+            assert (None if got is None else (got.agree, got.a_window, got.b_window)) == expected
+    finally:
+        (
+            pair_matching.INCREMENTAL_MIN,
+            pair_matching.MAX_KEPT,
+            pair_matching.MAX_TIES,
+            pair_matching.THIN_MIN,
+            matching.BLOCK,
+            matching.DIRECT_CELLS,
+        ) = saved
+    assert best_match(a.grid, b.grid, ws, need) == got
