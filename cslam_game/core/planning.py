@@ -10,6 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+from . import kernels
 from .directions import DIRECTIONS, Heading
 from .local_map import YELLOW, LocalMap
 
@@ -163,6 +166,38 @@ def yellow_distances(
 
 
 def search_yellow(
+    local: LocalMap, positions: list[tuple[int, int]]
+) -> list[dict[tuple[int, int], tuple[int, int]]]:
+    """Per position: yellow field (frame coordinates) -> (path length, first move), by
+    breadth-first search over known free cells (neighbours N, E, S, W).
+
+    The compiled search (``kernels._bfs_to_yellow``, with numba) when available, else
+    the plain-Python one (``search_yellow_py``); the tests check them equal.
+    """
+    bfs = kernels.compiled("bfs_to_yellow")
+    if bfs is None or not positions:
+        return search_yellow_py(local, positions)
+    _, width, blocked = local.padded_flat()
+    o_r, o_c = local.origin
+    h, w = local.grid.shape
+    starts = np.array(
+        [(r + o_r + 1) * width + c + o_c + 1 if 0 <= r + o_r < h and 0 <= c + o_c < w else -1
+         for r, c in positions],
+        dtype=np.int64,
+    )  # fmt: skip
+    rows, cols = np.divmod(np.flatnonzero(local.grid == YELLOW), w)
+    yellow = (rows + 1) * width + cols + 1
+    lengths, moves = bfs(
+        np.frombuffer(blocked, dtype=np.uint8), width, starts, yellow.astype(np.int64)
+    )
+    cells = list(zip((rows - o_r).tolist(), (cols - o_c).tolist()))
+    found = []
+    for length, move in zip(lengths.tolist(), moves.tolist()):
+        found.append({cell: (d, m) for cell, d, m in zip(cells, length, move) if d > 0})
+    return found
+
+
+def search_yellow_py(
     local: LocalMap, positions: list[tuple[int, int]]
 ) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """Breadth-first search over known free cells from every position at once.
