@@ -36,28 +36,36 @@ def test_the_compiled_search_equals_the_plain_python_search(seed):
     """Distances and first moves to every yellow field, per robot, on random maps."""
     local, positions = random_map(np.random.default_rng(seed))
     expected = planning.search_yellow_py(local, positions)
-    assert planning.search_yellow(local, positions) == expected
-    # the kernel's own logic, uncompiled (numba or not): the same search
-    old = kernels._compiled.get("bfs_to_yellow")
-    kernels._compiled["bfs_to_yellow"] = kernels.bfs_to_yellow_py
+    old_min, old_kernel = planning.KERNEL_MIN, kernels.compiled("bfs_to_yellow")
+    planning.KERNEL_MIN = 0  # the kernel even on small maps
     try:
         assert planning.search_yellow(local, positions) == expected
+        # the kernel's own logic, uncompiled (numba or not): the same search
+        kernels._compiled["bfs_to_yellow"] = kernels.bfs_to_yellow_py
+        assert planning.search_yellow(local, positions) == expected
     finally:
-        kernels._compiled["bfs_to_yellow"] = old
+        planning.KERNEL_MIN = old_min
+        kernels._compiled["bfs_to_yellow"] = old_kernel
 
 
 def test_the_search_reports_paths_a_hand_made_map_has():
     """A corridor: yellow at both ends, the robot two cells from the west end."""
     grid = np.array([[YELLOW, 0, 0, 0, 0, YELLOW]], np.int8)
     local = LocalMap(grid, (0, 2))  # the robot at frame (0, 0) = array column 2
-    (found,) = planning.search_yellow(local, [(0, 0)])
-    assert found == {(0, -2): (2, 3), (0, 3): (3, 1)}  # west = move 3, east = move 1
+    for kernel_min in (0, 10**9):
+        planning.KERNEL_MIN, old = kernel_min, planning.KERNEL_MIN
+        try:
+            (found,) = planning.search_yellow(local, [(0, 0)])
+        finally:
+            planning.KERNEL_MIN = old
+        assert found == {(0, -2): (2, 3), (0, 3): (3, 1)}  # west = move 3, east = move 1
 
 
 def test_runs_without_numba_fall_back_to_plain_python():
     """``CSLAM_NO_NUMBA=1`` (or numba missing): the pure-Python search, same run."""
     code = (
         "from cslam_game.core import kernels; from cslam_game import SimConfig, simulate;"
+        "from cslam_game.core import planning; planning.KERNEL_MIN = 0;"
         "r = simulate(SimConfig(map='map2', robots=6, strategy='coordinated', seed=3));"
         "print(kernels.compiled('bfs_to_yellow') is not None, r.steps,"
         " [m.step for m in r.merges])"

@@ -165,17 +165,25 @@ def yellow_distances(
     return search_yellow(local, positions)
 
 
+#: searches smaller than this (map cells x robots) stay in Python: the compiled one pays
+#: numba's import and first call (~0.5 s a process) only where it saves more
+KERNEL_MIN = 50_000
+
+
 def search_yellow(
     local: LocalMap, positions: list[tuple[int, int]]
 ) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """Per position: yellow field (frame coordinates) -> (path length, first move), by
     breadth-first search over known free cells (neighbours N, E, S, W).
 
-    The compiled search (``kernels._bfs_to_yellow``, with numba) when available, else
-    the plain-Python one (``search_yellow_py``); the tests check them equal.
+    The compiled search (``kernels._bfs_to_yellow``, with numba) when available and
+    the search is large (``KERNEL_MIN``), else the plain-Python one
+    (``search_yellow_py``); the tests check them equal.
     """
+    if local.grid.size * len(positions) < KERNEL_MIN:
+        return search_yellow_py(local, positions)
     bfs = kernels.compiled("bfs_to_yellow")
-    if bfs is None or not positions:
+    if bfs is None:
         return search_yellow_py(local, positions)
     _, width, blocked = local.padded_flat()
     o_r, o_c = local.origin
