@@ -6,7 +6,7 @@
 Maps are perfect mazes (``perfect_maze.py``: one-cell alleys, no loops, like
 Moving AI's ``maze512-1-0``), never tuned for. Each cell of the table runs the
 first ``--steps`` steps (or the whole run if it ends sooner) of one seeded run
-(WS 5, AP 80, seed 0) in a subprocess, once with ``PYTHONPATH`` at the baseline
+(WS 5, AP 80, seed 0; the setup and step 0 not counted) in a subprocess, once with ``PYTHONPATH`` at the baseline
 checkout (commit f148e91, before the speed work) and once at this one, one
 right after the other, and prints ms of CPU per step for both and their ratio
 (measured in the same run: the machine is shared and noisy). Both sides must
@@ -45,8 +45,8 @@ def worker(spec: dict) -> dict:
         merge_guard=spec["guard"],
         seed=0,
     )
+    sim = Simulation(config)  # setup (start cells, the world's masks) is not a step
     c0 = time.process_time()
-    sim = Simulation(config)
     while not sim.finished and sim.step_count < spec["steps"]:
         sim.step()
     cpu = time.process_time() - c0
