@@ -6,9 +6,10 @@
 Maps are perfect mazes (``perfect_maze.py``: one-cell alleys, no loops, like
 Moving AI's ``maze512-1-0``), never tuned for. Each cell of the table runs the
 first ``--steps`` steps (or the whole run if it ends sooner) of one seeded run
-(WS 5, AP 80, seed 0; the setup and step 0 not counted) in a subprocess, once with ``PYTHONPATH`` at the baseline
-checkout (commit f148e91, before the speed work) and once at this one, one
-right after the other, and prints ms of CPU per step for both and their ratio
+(WS 5, AP 80, seed 0; the setup and step 0 not counted) in a subprocess,
+once with ``PYTHONPATH`` at the baseline checkout (commit f148e91, before the
+speed work) and once at this one, one right after the other, and prints ms of
+CPU per step for both and their ratio
 (measured in the same run: the machine is shared and noisy). Both sides must
 make the same merges; a difference is flagged. A configuration with more robots
 than free cells prints ``-``. Asserts nothing.
@@ -30,10 +31,13 @@ BASELINE = "/work/wt/baseline"
 
 def worker(spec: dict) -> dict:
     """Run one configuration for ``steps`` steps with the cslam_game on the path."""
+    import cslam_game  # first: the checkout on PYTHONPATH (perfect_maze must not choose it)
+    from cslam_game import SimConfig, Simulation
+
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from perfect_maze import perfect_maze
 
-    from cslam_game import SimConfig, Simulation
+    assert Path(cslam_game.__file__).resolve().is_relative_to(Path.cwd().resolve())
 
     world = perfect_maze(spec["side"], 0)
     if spec["robots"] > world.free_cells:

@@ -46,10 +46,13 @@ TARGETS = {
 
 
 def worker(spec: dict) -> dict:
+    import cslam_game  # first: the checkout on PYTHONPATH (perfect_maze must not choose it)
+    from cslam_game import SimConfig, Simulation
+
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from perfect_maze import perfect_maze
 
-    from cslam_game import SimConfig, Simulation
+    assert Path(cslam_game.__file__).resolve().is_relative_to(Path.cwd().resolve())
 
     spec = dict(spec)
     cap = spec.pop("cap", None)

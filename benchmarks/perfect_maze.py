@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+if __name__ == "__main__":  # as a script: this checkout's package (imported, the caller's)
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from cslam_game.core.mapfile import write_map  # noqa: E402
 from cslam_game.core.world import WorldMap  # noqa: E402
