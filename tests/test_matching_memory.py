@@ -104,8 +104,9 @@ def test_streamed_thinned_lists_track_the_reference(seed, ws, ap, every, thin):
         pair_matching.THIN_MIN,
         matching.BLOCK,
         matching.DIRECT_CELLS,
+        pair_matching.TOPS,
     )
-    pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT = 0, 2
+    pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT, pair_matching.TOPS = 0, 2, 1
     pair_matching.MAX_TIES, pair_matching.THIN_MIN = ties, thin_min
     matching.BLOCK, matching.DIRECT_CELLS = 1, 0  # one window of A per block
     try:
@@ -127,5 +128,6 @@ def test_streamed_thinned_lists_track_the_reference(seed, ws, ap, every, thin):
             pair_matching.THIN_MIN,
             matching.BLOCK,
             matching.DIRECT_CELLS,
+            pair_matching.TOPS,
         ) = saved
     assert best_match(a.grid, b.grid, ws, need) == got

@@ -31,10 +31,11 @@ MAX_KEPT = 20_000
 #: ... but each turn's top score alone, up to this many pairs: listing them afresh every
 #: step would cost far more
 MAX_TIES = 10 * MAX_KEPT
-#: without the merge guard a pair keeps only each turn's top-scoring pairs (cap 0): the
-#: best can only change where a window changed, and a kept best that vanishes (a score
-#: falls only when sensing overwrites a wrong map) lists the pair afresh
-TOPS = 0
+#: without the merge guard a pair keeps up to this many pairs, beyond it only each turn's
+#: top-scoring pairs: the best can only change where a window changed, and a kept best
+#: that vanishes (a score falls only when sensing overwrites a wrong map) lists the pair
+#: afresh (a short list is left as it is: thinning it costs more than it saves)
+TOPS = 64
 #: a streamed list is thinned only once it holds this many rows
 THIN_MIN = 256
 #: a first full listing costlier than this many comparisons falls back to the full matcher
@@ -70,7 +71,7 @@ class PairMatcher:
         self.ws, self.need = ws, need
         #: pairs kept between steps: ``every`` pair reaching AP up to ``MAX_KEPT`` (the
         #: merge guard reads them all), else each turn's top-scoring pairs only (``TOPS``)
-        self.cap = None if every else TOPS
+        self.cap = None if every else "tops"
         self._checked: _Checked | None = None
 
     def keeps(self, wa: Windows, wb: Windows) -> bool:
@@ -159,7 +160,7 @@ class PairMatcher:
         if len(kept) and (ca.touched is not None or cb.touched is not None):
             kept = kept[_unchanged(kept, a, b, ca, cb)]
         keeper = _Keeper(ws, max(self.need, 1), seen.floors, b, stack, self.cap)
-        keeper.add(kept)
+        keeper.add(kept, checked=True)
         if len(ca.index):  # A's dirty windows against every turned window of B
             for i, j, agree in pair_blocks(wa, ca.index, wb, None, keeper.need):
                 keeper.add(_listed(_columns(ca.index[i], j, agree), wa, a, b, stack))
@@ -188,7 +189,7 @@ class _Keeper:
 
     def __init__(self, ws: int, low: int, floors, b: LocalMap, stack: TurnStack, cap=None):
         self.ws, self.low, self.floors, self.b, self.stack = ws, low, floors, b, stack
-        self.cap = MAX_KEPT if cap is None else cap
+        self.cap = cap  # None: MAX_KEPT; "tops": see ``_floors``
         self.need = Need(low if floors is None else max(low, self._lowest(floors)))
         self.parts: list[np.ndarray] = []
         self.size = 0
@@ -198,8 +199,9 @@ class _Keeper:
     def _lowest(self, floors: np.ndarray) -> int:
         return int(min(floors[t] for t in self.stack.turns))
 
-    def add(self, rows: np.ndarray) -> None:
-        if self.floors is not None and len(rows):
+    def add(self, rows: np.ndarray, checked: bool = False) -> None:
+        """Take rows (``checked``: known to obey the current floors)."""
+        if self.floors is not None and len(rows) and not checked:
             rows = rows[rows[:, 5] >= self.floors[rows[:, 4]]]
         if len(rows):
             self.parts.append(rows)
@@ -225,7 +227,7 @@ class _Keeper:
 
     def _limit(self, size: int) -> int:
         """Thin again when the list doubles (at least ``THIN_MIN`` rows)."""
-        return 2 * max(self.cap, size, THIN_MIN)
+        return 2 * max(MAX_KEPT if self.cap is None else TOPS, size, THIN_MIN)
 
     def rows(self) -> np.ndarray:
         if not self.parts:
@@ -264,19 +266,21 @@ def _first_rows(above: np.ndarray, b: LocalMap, ws: int) -> np.ndarray:
 
 def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int, cap=None):
     """Per-turn floors that keep ``cap`` (default ``MAX_KEPT``) pairs of ``above`` at
-    most (None: keep all; ``above`` holds pairs scoring ``low`` or more).
+    most (None: keep all; ``above`` holds pairs scoring ``low`` or more). ``cap``
+    "tops": up to ``TOPS`` pairs as they are, else each turn's top scores only.
 
     A common threshold rises from the current floors until few enough pairs
     score it, but a turn's floor never passes its own top score, so every turn
     keeps its best pairs; if even the top scores alone pass ``MAX_KEPT``, those
     (up to ``MAX_TIES``; else False: keep nothing).
     """
-    cap = MAX_KEPT if cap is None else cap
+    tops = cap == "tops"
+    cap = TOPS if tops else MAX_KEPT if cap is None else cap
     if len(above) <= cap:
         return floors
     if floors is None:
         floors = np.full(4, low)
-    if cap == 0:  # each turn's top scores only (the threshold below would climb to them)
+    if tops:  # each turn's top scores only (the threshold below would climb to them)
         raised = _tops_floors(above, floors, low)
         kept = np.count_nonzero(above[:, 5] >= raised[above[:, 4]])
         return raised if kept <= MAX_TIES else False
