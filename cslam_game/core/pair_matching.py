@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .local_map import LocalMap
-from .matching import Match, Windows, best_match, box_sums, pairs_at_least
+from .matching import Match, Need, Windows, best_match, box_sums, pair_blocks, pairs_at_least
 from .rotation import TurnStack, turn_corners, turn_stack
 
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
@@ -31,6 +31,13 @@ MAX_KEPT = 20_000
 #: ... but each turn's top score alone, up to this many pairs: listing them afresh every
 #: step would cost far more
 MAX_TIES = 10 * MAX_KEPT
+#: without the merge guard a pair keeps up to this many pairs, beyond it only each turn's
+#: top-scoring pairs: the best can only change where a window changed, and a kept best
+#: that vanishes (a score falls only when sensing overwrites a wrong map) lists the pair
+#: afresh (a short list is left as it is: thinning it costs more than it saves)
+TOPS = 64
+#: a streamed list is thinned only once it holds this many rows
+THIN_MIN = 256
 #: a first full listing costlier than this many comparisons falls back to the full matcher
 MAX_FULL = 1 << 32
 
@@ -60,8 +67,11 @@ class PairMatcher:
     the bookkeeping (dirty masks, kept pairs) is done once for all turns.
     """
 
-    def __init__(self, ws: int, need: int):
+    def __init__(self, ws: int, need: int, every: bool = False):
         self.ws, self.need = ws, need
+        #: pairs kept between steps: ``every`` pair reaching AP up to ``MAX_KEPT`` (the
+        #: merge guard reads them all), else each turn's top-scoring pairs only (``TOPS``)
+        self.cap = None if every else "tops"
         self._checked: _Checked | None = None
 
     def keeps(self, wa: Windows, wb: Windows) -> bool:
@@ -90,8 +100,8 @@ class PairMatcher:
         if found is None:
             return None
         above, floors = found
-        if self.keeps(wa, stack.windows):
-            floors = _floors(above, floors, self.ws, max(self.need, 1))
+        if self.keeps(wa, stack.windows) and floors is not False:
+            floors = _floors(above, floors, self.ws, max(self.need, 1), self.cap)
             if floors is not False:
                 kept = above if floors is None else above[above[:, 5] >= floors[above[:, 4]]]
                 bounds = a.frame_bounds(), b.frame_bounds()
@@ -104,16 +114,16 @@ class PairMatcher:
         return best
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
-        """Every window pair reaching AP, as (A frame row, col, B frame row, col, agreeing).
-
-        For the merge guard, which runs with north headings only (turn 0).
+        """The window pairs reaching AP the merge guard needs, as (A frame row, col, B
+        frame row, col, agreeing): every pair, or at least each translation's best
+        (``pairs_reaching``), which is all the guard's ``candidates`` reads.
         """
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             current = (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log))
             if current and seen.floors is None:  # every pair reaching AP
                 return seen.above[:, [0, 1, 2, 3, 5]]
-        return _frames(_reaching(wa, None, wb, None, self.need), wa, wb, a, b)
+        return pairs_reaching(a, b, wa, wb, self.need)
 
     def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None):
         """(window pairs, floors): per turn, every pair reaching AP now, or at least all
@@ -126,55 +136,154 @@ class PairMatcher:
                 return None
             tops = _tops(_reaching(wa, None, wb, None, self.need), stack)
             return _listed(tops, wa, a, b, stack), None
+        low = max(self.need, 1)
         if seen is not None and seen.uid_a == a.uid and seen.uid_b == b.uid:
-            above = self._changed(a, b, wa, stack, seen)
-            if seen.floors is None or _holds(above, seen.floors, max(self.need, 1)):
-                return above, seen.floors
+            keeper = self._changed(a, b, wa, stack, seen)
+            above = keeper.rows()
+            if seen.floors is None or _holds(above, seen.floors, low):
+                return above, keeper.verdict()
             # else a turn's kept best is gone, and its pairs below the floor were not kept
         if pairs * ws**2 > MAX_FULL:
             return None
-        return _listed(_reaching(wa, None, wb, None, self.need), wa, a, b, stack), None
+        keeper = _Keeper(ws, low, None, b, stack, self.cap)
+        for i, j, agree in pair_blocks(wa, None, wb, None, keeper.need):
+            keeper.add(_listed(_columns(i, j, agree), wa, a, b, stack))
+        return keeper.rows(), keeper.verdict()
 
-    def _changed(self, a, b, wa, stack: TurnStack, seen: _Checked) -> np.ndarray:
-        """The kept pairs still unchanged, and every changed pair reaching AP."""
+    def _changed(self, a, b, wa, stack: TurnStack, seen: _Checked) -> _Keeper:
+        """The kept pairs still unchanged, and every changed pair reaching AP (or the
+        turn's floor: pairs below it would not be kept)."""
         wb, ws = stack.windows, self.ws
         ca = changes_since(a, seen.cursor_a, seen.bounds_a, wa, ws)
         cb = changes_since(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
         kept = seen.above
         if len(kept) and (ca.touched is not None or cb.touched is not None):
             kept = kept[_unchanged(kept, a, b, ca, cb)]
-        if not len(ca.index) and not len(cb.index):
-            return kept
-        parts = [kept]
+        keeper = _Keeper(ws, max(self.need, 1), seen.floors, b, stack, self.cap)
+        keeper.add(kept, checked=True)
         if len(ca.index):  # A's dirty windows against every turned window of B
-            fresh = _reaching(wa, ca.index, wb, None, self.need)
-            if len(fresh):
-                fresh[:, 0] = ca.index[fresh[:, 0]]
-                parts.append(_listed(fresh, wa, a, b, stack))
+            for i, j, agree in pair_blocks(wa, ca.index, wb, None, keeper.need):
+                keeper.add(_listed(_columns(ca.index[i], j, agree), wa, a, b, stack))
         if len(cb.index):  # B's dirty windows (every turn) against A's clean ones, from B's side
             jb = np.flatnonzero(stack.tiled(cb.dirty))
-            flipped = _reaching(wb, jb, wa, None, self.need)
-            if len(flipped) and len(ca.index):
-                flipped = flipped[~ca.dirty[flipped[:, 1]]]
-            if len(flipped):
-                fresh = _columns(flipped[:, 1], jb[flipped[:, 0]], flipped[:, 2])
-                parts.append(_listed(fresh, wa, a, b, stack))
-        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+            for i, j, agree in pair_blocks(wb, jb, wa, None, keeper.need):
+                if len(ca.index):
+                    clean = ~ca.dirty[j]
+                    i, j, agree = i[clean], j[clean], agree[clean]
+                if len(i):
+                    keeper.add(_listed(_columns(j, jb[i], agree), wa, a, b, stack))
+        return keeper
 
 
-def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
-    """Per-turn floors that keep ``MAX_KEPT`` pairs of ``above`` at most (None: keep
-    all; ``above`` holds pairs scoring ``low`` or more).
+class _Keeper:
+    """Collects a comparison's window pairs (rows of ``_Checked.above``) as they stream
+    in, raising per-turn floors whenever the list grows long, so memory stays bounded
+    (``MAX_KEPT``, ``MAX_TIES``) however many pairs reach AP: a pair below its turn's
+    floor is dropped at once, and ``need`` (what the next block must reach) follows
+    the lowest floor. Exact: a floor never passes its turn's top score.
+
+    Should even the tied top scores pass ``MAX_TIES``, each turn keeps only its first
+    best pair (SPEC's tie order) and the list is not kept for the next step
+    (``verdict`` False).
+    """
+
+    def __init__(self, ws: int, low: int, floors, b: LocalMap, stack: TurnStack, cap=None):
+        self.ws, self.low, self.floors, self.b, self.stack = ws, low, floors, b, stack
+        self.cap = cap  # None: MAX_KEPT; "tops": see ``_floors``
+        self.need = Need(low if floors is None else max(low, self._lowest(floors)))
+        self.parts: list[np.ndarray] = []
+        self.size = 0
+        self.limit = self._limit(0)  # rows held before the next thinning
+        self.overflow = False
+
+    def _lowest(self, floors: np.ndarray) -> int:
+        return int(min(floors[t] for t in self.stack.turns))
+
+    def add(self, rows: np.ndarray, checked: bool = False) -> None:
+        """Take rows (``checked``: known to obey the current floors)."""
+        if self.floors is not None and len(rows) and not checked:
+            rows = rows[rows[:, 5] >= self.floors[rows[:, 4]]]
+        if len(rows):
+            self.parts.append(rows)
+            self.size += len(rows)
+            if self.size > self.limit:
+                self._thin()
+
+    def _thin(self) -> None:
+        above = self.rows()
+        floors = _floors(above, self.floors, self.ws, self.low, self.cap)
+        if floors is None:
+            self.limit = self._limit(self.size)
+            return
+        if floors is False:  # the tops alone are too many: each turn's first best only
+            self.overflow = True
+            floors = _tops_floors(above, self.floors, self.low)
+            above = _first_rows(above[above[:, 5] >= floors[above[:, 4]]], self.b, self.ws)
+        else:
+            above = above[above[:, 5] >= floors[above[:, 4]]]
+        self.floors, self.parts, self.size = floors, [above], len(above)
+        self.limit = self._limit(self.size)
+        self.need.cells = max(self.need.cells, self._lowest(floors))
+
+    def _limit(self, size: int) -> int:
+        """Thin again when the list doubles (at least ``THIN_MIN`` rows)."""
+        return 2 * max(MAX_KEPT if self.cap is None else TOPS, size, THIN_MIN)
+
+    def rows(self) -> np.ndarray:
+        if not self.parts:
+            return np.zeros((0, 6), np.intp)
+        if len(self.parts) > 1:
+            self.parts = [np.concatenate(self.parts)]
+        return self.parts[0]
+
+    def verdict(self):
+        """The floors the rows obey (None: every pair reaching AP), or False: keep nothing."""
+        if self.overflow:
+            return False
+        return self.floors
+
+
+def _tops_floors(above: np.ndarray, floors, low: int) -> np.ndarray:
+    """Per turn: its top score among ``above`` (``low`` for a turn without pairs), never
+    below the old floors."""
+    top = np.full(4, low, np.intp)
+    np.maximum.at(top, above[:, 4], above[:, 5])
+    return top if floors is None else np.maximum(top, floors)
+
+
+def _first_rows(above: np.ndarray, b: LocalMap, ws: int) -> np.ndarray:
+    """Per turn, the first of its pairs at its top score (``_first_best``'s order)."""
+    keep = []
+    for k in np.unique(above[:, 4]).tolist():
+        rows = above[above[:, 4] == k]
+        ties = rows[rows[:, 5] == rows[:, 5].max()]
+        b_rows, b_cols = turn_corners(
+            ties[:, 2] + b.origin[0], ties[:, 3] + b.origin[1], b.shape, ws, k
+        )
+        keep.append(ties[np.lexsort((b_cols, b_rows, ties[:, 1], ties[:, 0]))[:1]])
+    return np.concatenate(keep) if keep else above
+
+
+def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int, cap=None):
+    """Per-turn floors that keep ``cap`` (default ``MAX_KEPT``) pairs of ``above`` at
+    most (None: keep all; ``above`` holds pairs scoring ``low`` or more). ``cap``
+    "tops": up to ``TOPS`` pairs as they are, else each turn's top scores only.
 
     A common threshold rises from the current floors until few enough pairs
     score it, but a turn's floor never passes its own top score, so every turn
     keeps its best pairs; if even the top scores alone pass ``MAX_KEPT``, those
     (up to ``MAX_TIES``; else False: keep nothing).
     """
-    if len(above) <= MAX_KEPT:
+    tops = cap == "tops"
+    cap = TOPS if tops else MAX_KEPT if cap is None else cap
+    if len(above) <= cap:
         return floors
     if floors is None:
         floors = np.full(4, low)
+    if tops:  # each turn's top scores only (the threshold below would climb to them)
+        raised = _tops_floors(above, floors, low)
+        kept = np.count_nonzero(above[:, 5] >= raised[above[:, 4]])
+        return raised if kept <= MAX_TIES else False
     size = ws * ws + 1
     counts = np.bincount(above[:, 4] * size + above[:, 5], minlength=4 * size).reshape(4, size)
     at_least = counts[:, ::-1].cumsum(axis=1)[:, ::-1]  # [turn, s]: pairs scoring s or more
@@ -182,7 +291,7 @@ def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int):
     for threshold in range(int(floors.min()), size):
         raised = np.maximum(floors, np.minimum(threshold, top))
         kept = at_least[np.arange(4), raised].sum()
-        if kept <= MAX_KEPT:
+        if kept <= cap:
             return raised
     return raised if kept <= MAX_TIES else False  # the tops alone: keep them if we can
 
@@ -327,6 +436,35 @@ def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
 def _frames(pairs, wa: Windows, wb: Windows, a: LocalMap, b: LocalMap) -> np.ndarray:
     """Window index pairs -> frame coordinates of both windows, with the score (B unturned)."""
     return _listed(pairs, wa, a, b, turn_stack(wb, "", (0,)))[:, [0, 1, 2, 3, 5]]
+
+
+def pairs_reaching(a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, need: int) -> np.ndarray:
+    """Window pairs reaching ``need`` as the merge guard takes them (A frame row, col, B
+    frame row, col, agreeing; ``wb`` as B's windows read, turned or not): every pair
+    while they are few, else at least the best pair of each translation (most
+    agreeing, then row-major A window: ``guard.candidates``'s order), so memory stays
+    bounded by the number of translations however many pairs reach ``need``.
+    """
+    parts, size, limit = [], 0, 2 * MAX_KEPT
+    for i, j, agree in pair_blocks(wa, None, wb, None, Need(max(need, 1))):
+        parts.append(_frames(_columns(i, j, agree), wa, wb, a, b))
+        size += len(i)
+        if size > limit:
+            parts = [best_per_translation(np.concatenate(parts))]
+            size = len(parts[0])
+            limit = 2 * max(MAX_KEPT, size)
+    if not parts:
+        return np.zeros((0, 5), np.intp)
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+
+def best_per_translation(pairs: np.ndarray) -> np.ndarray:
+    """Of rows (A frame row, col, B frame row, col, agreeing), each translation's first
+    best: most agreeing, then A's window row-major (B's then follows from the offset)."""
+    order = np.lexsort((pairs[:, 3], pairs[:, 2], pairs[:, 1], pairs[:, 0], -pairs[:, 4]))
+    ranked = pairs[order]
+    _, first = np.unique(ranked[:, 0:2] - ranked[:, 2:4], axis=0, return_index=True)
+    return ranked[np.sort(first)]
 
 
 def _unchanged(above, a: LocalMap, b: LocalMap, ca: Changes, cb: Changes) -> np.ndarray:

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+from . import kernels
 from .directions import DIRECTIONS, Heading
 from .local_map import YELLOW, LocalMap
 
@@ -162,7 +165,47 @@ def yellow_distances(
     return search_yellow(local, positions)
 
 
+#: searches smaller than this (map cells x robots) stay in Python: the compiled one pays
+#: numba's import and first call (~0.5 s a process) only where it saves more
+KERNEL_MIN = 50_000
+
+
 def search_yellow(
+    local: LocalMap, positions: list[tuple[int, int]]
+) -> list[dict[tuple[int, int], tuple[int, int]]]:
+    """Per position: yellow field (frame coordinates) -> (path length, first move), by
+    breadth-first search over known free cells (neighbours N, E, S, W).
+
+    The compiled search (``kernels._bfs_to_yellow``, with numba) when available and
+    the search is large (``KERNEL_MIN``), else the plain-Python one
+    (``search_yellow_py``); the tests check them equal.
+    """
+    if local.grid.size * len(positions) < KERNEL_MIN:
+        return search_yellow_py(local, positions)
+    bfs = kernels.compiled("bfs_to_yellow")
+    if bfs is None:
+        return search_yellow_py(local, positions)
+    _, width, blocked = local.padded_flat()
+    o_r, o_c = local.origin
+    h, w = local.grid.shape
+    starts = np.array(
+        [(r + o_r + 1) * width + c + o_c + 1 if 0 <= r + o_r < h and 0 <= c + o_c < w else -1
+         for r, c in positions],
+        dtype=np.int64,
+    )  # fmt: skip
+    rows, cols = np.divmod(np.flatnonzero(local.grid == YELLOW), w)
+    yellow = (rows + 1) * width + cols + 1
+    lengths, moves = bfs(
+        np.frombuffer(blocked, dtype=np.uint8), width, starts, yellow.astype(np.int64)
+    )
+    cells = list(zip((rows - o_r).tolist(), (cols - o_c).tolist()))
+    found = []
+    for length, move in zip(lengths.tolist(), moves.tolist()):
+        found.append({cell: (d, m) for cell, d, m in zip(cells, length, move) if d > 0})
+    return found
+
+
+def search_yellow_py(
     local: LocalMap, positions: list[tuple[int, int]]
 ) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """Breadth-first search over known free cells from every position at once.

@@ -271,6 +271,11 @@ class Simulation:
             for cache in (self._pair_matchers, self._match_cache):
                 for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
                     del cache[key]
+        maps = {g.map.uid for g in self.groups}  # maps replaced by an undo (merge guard)
+        if len(self._window_cache) > len(maps):
+            for uid in [u for u in self._window_cache if u not in maps]:
+                del self._window_cache[uid]
+            self._turn_cache.keep_only(maps)
 
     def _proposal(
         self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None, turn: int = 0
@@ -337,7 +342,9 @@ class Simulation:
         t0 = time.perf_counter()
         matcher = self._pair_matchers.get(key)
         if matcher is None:
-            matcher = self._pair_matchers[key] = TurnMatcher(self.config.ws, self.need, self.turns)
+            matcher = self._pair_matchers[key] = TurnMatcher(
+                self.config.ws, self.need, self.turns, every=self.guard
+            )
         match = matcher.match(
             ga.map, gb.map, self._windows(ga.map), self._windows(gb.map), self._turn_cache
         )
