@@ -40,8 +40,9 @@ class SimConfig:
     max_steps: int | None = None
     #: accept only unambiguous, well-supported merges, and undo merges later contradicted
     merge_guard: bool = False
-    #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS²
-    guard_overlap: float = 0.5
+    #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS² (1.5: half
+    #: a window more than one matched window holds; issue 12, perfect mazes)
+    guard_overlap: float = 1.5
     #: start headings: ``north`` (thesis: every robot faces north) or ``random`` (seeded; each
     #: robot maps in its own turned frame and matching tries all four rotations)
     headings: str = "north"

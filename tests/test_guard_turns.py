@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cslam_game import SimConfig, Simulation, simulate
+from cslam_game import SimConfig, Simulation
 from cslam_game.core import guard
 from cslam_game.core.directions import DIRECTIONS
 from cslam_game.core.landmarks import table
@@ -44,7 +44,7 @@ def test_the_guard_refuses_a_match_that_another_turn_fits_as_well():
     assert alone.offset == (2, 6)  # one turn only: the true offset, start (3, 7) - (1, 1)
     turned = turned_map(b, "thesis", 2)
     assert guard.best_clean(a, turned) == guard.best_clean(a, b)  # a perfect fit turned too
-    both = guard.choose(a, b, ws, pairs, other_turns=lambda: guard.best_clean(a, turned))
+    both = guard.choose(a, b, ws, pairs, rivals=lambda: guard.best_clean(a, turned))
     assert both.offset is None and both.first_refused[-1] == "ambiguous"
 
 
@@ -150,8 +150,15 @@ def test_guard_with_random_headings_leaves_no_wrong_final_map(ap):
 @pytest.mark.parametrize("seed", [0, 2])
 def test_undo_across_turns_along_a_run(seed):
     """A run with undone merges: after each undo, every group of correct merges is true."""
-    config = SimConfig(map="map1", robots=5, seed=seed, ap=60, merge_guard=True,
-                       headings="random")  # fmt: skip
+    config = SimConfig(
+        map="map1",
+        robots=5,
+        seed=seed,
+        ap=60,
+        merge_guard=True,
+        headings="random",
+        guard_overlap=0.5,
+    )  # fmt: skip  (more undoing)
     sim = Simulation(config)
     checked = 0
     while not sim.finished:

@@ -8,7 +8,9 @@ overlap that happens not to conflict. The guard accepts a translation only when
 1. its best window pair reaches AP,
 2. the whole overlap agrees (no conflict),
 3. the overlap carries evidence: at least ``min_overlap`` x WS² agreeing cells
-   (``SimConfig.guard_overlap``; the default 0.5 only bites below AP 50), and
+   (``SimConfig.guard_overlap``, default 1.5: the overlap must agree on half a window
+   more than one matched window can hold; in self-similar maps such as perfect mazes
+   one window reaching AP is often chance, issue 12), and
 4. it is unambiguous: no other conflict-free translation agrees on as much as
    ``AMBIGUITY`` times its agreement; with random headings (issue 12) none in any of
    B's four turns.
@@ -27,6 +29,7 @@ import numpy as np
 
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import Windows, pairs_at_least, shift_correlation
+from .overlap import overlap_conflict_mask
 
 #: refuse when another conflict-free translation agrees on this share of the candidate's cells
 AMBIGUITY = 0.6
@@ -52,37 +55,63 @@ def choose(
     ws: int,
     pairs: np.ndarray,
     min_overlap: float = 0.5,
-    other_turns: Callable[[], int] | None = None,
+    rivals: Callable[[], int] | None = None,
 ) -> Verdict:
     """Pick the first candidate translation that passes the guard.
 
     ``pairs``: every window pair reaching AP, rows of (A window frame row, col,
-    B window frame row, col, agreeing cells). ``other_turns``: the agreement of the best
-    conflict-free translation of B's other turns (asked only when a candidate passes
-    everything else).
+    B window frame row, col, agreeing cells). ``rivals``: the agreement of the best
+    conflict-free alignment of B's other turns (random headings); asked only when a
+    candidate passes everything else. Each candidate's own overlap is counted on two
+    array slices; the correlations of every translation (for rivals) are computed only
+    once a candidate has passed the conflict and overlap tests.
     """
     if len(pairs) == 0:
         return Verdict(None)
-    agree, conflicts = overlap_evidence(a.grid, b.grid)
-    clean = np.where(conflicts == 0, agree, -1).ravel()
-    top2 = np.argsort(clean)[-2:]  # the two best conflict-free translations
+    whole: list = []  # (clean agreement per translation, its two best), when first needed
     refused, first = 0, None
+    need = max(min_overlap * ws * ws, 1)
     for row in candidates(pairs):
         offset = (int(row[0] - row[2]), int(row[1] - row[3]))
-        shift = (offset[0] + a.origin[0] - b.origin[0], offset[1] + a.origin[1] - b.origin[1])
-        at = (shift[0] % agree.shape[0]) * agree.shape[1] + shift[1] % agree.shape[1]
-        rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
         window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
-        thin = clean[at] < max(min_overlap * ws * ws, 1)
-        if not thin and rival < AMBIGUITY * clean[at] and other_turns is not None:
-            rival = max(rival, other_turns())
-        if not thin and rival < AMBIGUITY * clean[at]:
-            return Verdict(offset, int(row[4]), window_a, window_b, refused, first)
+        agree = clean_agreement(a, b, offset)
+        reason = "conflict" if agree < 0 else "thin" if agree < need else "ambiguous"
+        if reason == "ambiguous":
+            if not whole:
+                clean = _clean(a, b)
+                whole += [clean.ravel(), np.argsort(clean.ravel())[-2:], clean.shape]
+            clean, top2, shape = whole
+            shift = (offset[0] + a.origin[0] - b.origin[0], offset[1] + a.origin[1] - b.origin[1])
+            at = (shift[0] % shape[0]) * shape[1] + shift[1] % shape[1]
+            rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
+            if rival < AMBIGUITY * agree and rivals is not None:
+                rival = max(rival, rivals())
+            if rival < AMBIGUITY * agree:
+                return Verdict(offset, int(row[4]), window_a, window_b, refused, first)
         if first is None:
-            reason = "conflict" if clean[at] < 0 else "thin" if thin else "ambiguous"
             first = (offset, int(row[4]), window_a, window_b, reason)
         refused += 1
     return Verdict(None, refused=refused, first_refused=first)
+
+
+def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:
+    """Agreeing cells (walls, equal landmarks) of B laid on A at ``offset``; -1 if any cell
+    of the overlap conflicts (``merging.conflicts``)."""
+    mask, (top, left) = overlap_conflict_mask(a, b, offset)
+    if mask.any():
+        return -1
+    if mask.size == 0:
+        return 0
+    h, w = mask.shape
+    ra, ca = top + a.origin[0], left + a.origin[1]
+    rb, cb = top - offset[0] + b.origin[0], left - offset[1] + b.origin[1]
+    sub_a, sub_b = a.grid[ra : ra + h, ca : ca + w], b.grid[rb : rb + h, cb : cb + w]
+    return int(np.count_nonzero((sub_a == sub_b) & (sub_a >= WALL)))
+
+
+def _clean(a: LocalMap, b: LocalMap) -> np.ndarray:
+    agree, conflicts = overlap_evidence(a.grid, b.grid)
+    return np.where(conflicts == 0, agree, -1)
 
 
 def best_clean(a: LocalMap, b: LocalMap) -> int:

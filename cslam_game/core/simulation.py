@@ -292,12 +292,11 @@ class Simulation:
         if len(self.turns) == 1:
             windows = (self._windows(ga.map), self._windows(gb.map))
             pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
-            others = None
         else:  # B turned: list its pairs afresh; rivals come from all four turns
             wb = turn_windows(self._windows(gb.map), gb.map.shape, self.config.landmarks, turn)
             pairs = guard_pairs(ga.map, b_map, self._windows(ga.map), wb, self.need)
-            others = self._other_turns(ga.map, gb.map, turn)
-        verdict = choose(ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, others)
+        rivals = self._rivals(ga.map, gb.map, turn)
+        verdict = choose(ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals)
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.first_refused is not None:
             offset, agree, window_a, window_b, reason = verdict.first_refused
@@ -307,16 +306,17 @@ class Simulation:
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
 
-    def _other_turns(self, a: LocalMap, b: LocalMap, turn: int):
-        """The guard's rival from B's other turns: asked for lazily, computed once."""
+    def _rivals(self, a: LocalMap, b: LocalMap, turn: int):
+        """The guard's rival from B's other turns (random headings; None with north
+        headings): asked for lazily, computed once."""
+        if len(self.turns) == 1:
+            return None
         found: list[int] = []
 
         def best() -> int:
             if not found:
-                cache = self._turn_cache
-                found.append(
-                    max(best_clean(a, cache.turned(b, k)) for k in self.turns if k != turn)
-                )
+                turned = self._turn_cache.turned
+                found.append(max(best_clean(a, turned(b, k)) for k in self.turns if k != turn))
             return found[0]
 
         return best
