@@ -171,3 +171,40 @@ def test_undo_across_turns_along_a_run(seed):
     assert sim.undone and checked
     assert any(m.rotation != 0 for m in sim.merges)  # merges across turns
     assert sim.result().map_accuracy == 1.0
+
+
+def test_clean_agreement_is_the_correlations_value_at_every_offset():
+    """The guard's slice count equals the FFT correlations, conflicts included."""
+    cells = RING.free_list()
+    a = explored(RING, cells[:12], (1, 1))
+    b = explored(RING, cells[6:], (1, 7))
+    agree, conflicts = guard.overlap_evidence(a.grid, b.grid)
+    h, w = agree.shape
+    seen = set()
+    for dr in range(-8, 9):
+        for dc in range(-12, 13):
+            at_, al, ab, ar = a.frame_bounds()
+            bt, bl, bb, br = b.frame_bounds()
+            if max(at_, bt + dr) >= min(ab, bb + dr) or max(al, bl + dc) >= min(ar, br + dc):
+                continue  # no overlap: the correlations hold no entry for this offset
+            shift = (dr + a.origin[0] - b.origin[0], dc + a.origin[1] - b.origin[1])
+            at = (shift[0] % h, shift[1] % w)
+            expected = -1 if conflicts[at] else int(agree[at])
+            assert guard.clean_agreement(a, b, (dr, dc)) == expected, (dr, dc)
+            seen.add(expected > 0)
+    assert seen == {True, False}
+
+
+def test_a_match_no_larger_than_its_window_waits_for_the_overlap_to_grow():
+    """One window reaching AP is not enough: the overlap must hold 1.5 windows' worth."""
+    cells = RING.free_list()
+    a = explored(RING, cells, (1, 1))
+    b = explored(RING, [(1, 1), (1, 2), (1, 3)], (1, 1))  # a short stretch: a small overlap
+    ws, need = 3, required_agree(60, 3)
+    wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
+    pairs = guard.pairs_above(a, b, wa, wb, need)
+    agree = guard.clean_agreement(a, b, (0, 0))
+    assert ws * ws <= agree < 1.5 * ws * ws  # more than a window, less than 1.5 windows
+    assert guard.choose(a, b, ws, pairs, min_overlap=0.5).offset == (0, 0)
+    verdict = guard.choose(a, b, ws, pairs, min_overlap=SimConfig().guard_overlap)
+    assert verdict.offset is None and verdict.first_refused[-1] == "thin"

@@ -60,9 +60,12 @@ def compare(old_path: str, new_path: str) -> None:
     for key in new:
         if key in old:
             c = json.loads(key)
-            groups.setdefault((Path(c["map"]).stem.split("_")[0], c["robots"], c["ap"]), []).append(key)
-    print("| maps | robots | AP | runs | merges old/new | precision old/new | undone per 100 "
-          "merges old/new | wrong final maps old/new | steps old/new (both explored) | ratio |")
+            name = Path(c["map"]).stem.split("_")[0]
+            groups.setdefault((name, c["robots"], c["ap"]), []).append(key)
+    print(
+        "| maps | robots | AP | runs | merges old/new | precision old/new | undone per 100 "
+        "merges old/new | wrong final maps old/new | steps old/new (both explored) | ratio |"
+    )
     print("|---|---:|---:|---:|---|---|---|---|---|---:|")
     for (m, robots, ap), keys in sorted(groups.items()):
         line = []
@@ -76,8 +79,10 @@ def compare(old_path: str, new_path: str) -> None:
         so = sum(old[k]["steps"] for k in both) / max(len(both), 1)
         sn = sum(new[k]["steps"] for k in both) / max(len(both), 1)
         (mo, po, uo, wo), (mn, pn, un, wn) = line
-        print(f"| {m} | {robots} | {ap:g} | {len(keys)} | {mo}/{mn} | {po:.3f}/{pn:.3f} | "
-              f"{uo:.1f}/{un:.1f} | {wo}/{wn} | {so:.1f}/{sn:.1f} | {sn / so if so else 0:.3f} |")
+        print(
+            f"| {m} | {robots} | {ap:g} | {len(keys)} | {mo}/{mn} | {po:.3f}/{pn:.3f} | "
+            f"{uo:.1f}/{un:.1f} | {wo}/{wn} | {so:.1f}/{sn:.1f} | {sn / so if so else 0:.3f} |"
+        )
 
 
 if __name__ == "__main__":
