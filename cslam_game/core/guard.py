@@ -56,6 +56,7 @@ def choose(
     pairs: np.ndarray,
     min_overlap: float = 0.5,
     rivals: Callable[[], int] | None = None,
+    conflicting: set | None = None,
 ) -> Verdict:
     """Pick the first candidate translation that passes the guard.
 
@@ -64,7 +65,9 @@ def choose(
     conflict-free alignment of B's other turns (random headings); asked only when a
     candidate passes everything else. Each candidate's own overlap is counted on two
     array slices; the correlations of every translation (for rivals) are computed only
-    once a candidate has passed the conflict and overlap tests.
+    once a candidate has passed the conflict and overlap tests. ``conflicting``: offsets
+    known to conflict (maps only gain knowledge, so a conflict stays until a robot's
+    sensing overwrites a cell; the caller forgets them then); new ones are added.
     """
     if len(pairs) == 0:
         return Verdict(None)
@@ -74,7 +77,12 @@ def choose(
     for row in candidates(pairs):
         offset = (int(row[0] - row[2]), int(row[1] - row[3]))
         window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
-        agree = clean_agreement(a, b, offset)
+        if conflicting is not None and offset in conflicting:
+            agree = -1
+        else:
+            agree = clean_agreement(a, b, offset)
+            if agree < 0 and conflicting is not None:
+                conflicting.add(offset)
         reason = "conflict" if agree < 0 else "thin" if agree < need else "ambiguous"
         if reason == "ambiguous":
             if not whole:

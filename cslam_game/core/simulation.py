@@ -249,6 +249,8 @@ class Simulation:
         #: count then: maps only gain knowledge (unknown -> known, yellow -> landmark) unless
         #: sensing overwrites a cell, so a conflict stays until the count changes
         self._refused: dict[tuple, int] = {}
+        #: the same for the merge guard: per (map uids, turn), the offsets that conflicted
+        self._guard_conflicts: dict[tuple, tuple[int, set]] = {}
 
     # -- matching and merging ----------------------------------------------------
 
@@ -271,6 +273,10 @@ class Simulation:
             for cache in (self._pair_matchers, self._match_cache):
                 for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
                     del cache[key]
+        maps = {g.map.uid for g in self.groups}
+        if len(self._guard_conflicts) > 2 * len(self.turns) * len(maps) ** 2:
+            for key in [k for k in self._guard_conflicts if not {k[0], k[1]} <= maps]:
+                del self._guard_conflicts[key]
 
     def _proposal(
         self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None, turn: int = 0
@@ -296,7 +302,15 @@ class Simulation:
             wb = turn_windows(self._windows(gb.map), gb.map.shape, self.config.landmarks, turn)
             pairs = guard_pairs(ga.map, b_map, self._windows(ga.map), wb, self.need)
         rivals = self._rivals(ga.map, gb.map, turn)
-        verdict = choose(ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals)
+        known = self._guard_conflicts.get((ga.map.uid, gb.map.uid, turn))
+        if known is None or known[0] != self.inconsistencies:  # see _setup_headings_and_radio
+            known = self._guard_conflicts[(ga.map.uid, gb.map.uid, turn)] = (
+                self.inconsistencies,
+                set(),
+            )
+        verdict = choose(
+            ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1]
+        )
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.first_refused is not None:
             offset, agree, window_a, window_b, reason = verdict.first_refused
