@@ -169,8 +169,9 @@ def render(exp, summary: Sequence[dict], pictures: Sequence[Path]) -> str:
         "Cells read *mean ± half-width of the 95 % confidence interval* (Student's t) "
         "over the runs that explored the map; `*` marks a cell where some runs stalled or "
         "hit the safety cap (see `explored` below and the trust table). The thesis's "
-        "number, where the cell is its experiment, is in brackets. Our maps are not the thesis's maps (only their size "
-        "is known), so compare trends and magnitudes, not single cells.",
+        "number, where the cell is its experiment, is in brackets. Our maps are not the "
+        "thesis's maps (only their size is known), so compare trends and magnitudes, not "
+        "single cells.",
         "",
     ]
     if x == "robots":
