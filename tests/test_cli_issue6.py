@@ -17,6 +17,8 @@ BAD = [
     (["--comm-loss", "nan"], "comm_loss must be a probability from 0 to 1"),
     (["--comm-loss", "often"], "invalid float value"),
 ]
+
+
 @pytest.mark.parametrize("args, needle", BAD)
 def test_run_refuses_bad_values_with_exit_2(capsys, args, needle):
     code, out, err = run_cli(capsys, "run", *args)
