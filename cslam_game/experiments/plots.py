@@ -4,7 +4,8 @@
   per map (the thesis's Figures 5.2-5.5), Table 5.1's mean marked where it applies;
 - for each swept numeric parameter X (``ap``, ``ws``, ``robots``, ...):
   ``steps_time_vs_X.png`` (steps and compute time, mean and 95 % CI),
-  ``wrong_merges_vs_X.png`` (share of runs with a wrong merge) and
+  ``wrong_merges_vs_X.png`` (share of runs with a wrong merge, and of stalled runs
+  where there are any) and
   ``first_merge_vs_X.png`` (step of the first merge). One line per map (and per
   combination of the other swept parameters); the thesis's Table 5.2 dashed;
 - ``trust_vs_ap.png`` (AP swept): steps, merge precision and the shares of runs
@@ -209,9 +210,13 @@ def line_plots(out: Path, summary, x, swept) -> list[Path]:
     ax = fig.add_subplot()
     for label, items in lines:
         xs = [i[x] for i in items]
-        ax.plot(xs, [i["wrong_merge_rate"] * 100 for i in items], "o-", label=label)
+        line = ax.plot(xs, [i["wrong_merge_rate"] * 100 for i in items], "o-", label=label)
+        if any(i["stalled_rate"] > 0 for i in items):  # stalled runs, apart from capped ones
+            ax.plot(xs, [i["stalled_rate"] * 100 for i in items], "s--",
+                    color=line[0].get_color(), label=f"{label}: stalled")  # fmt: skip
         ax.set_xticks(sorted(set(xs)), [fmt_value(v) for v in sorted(set(xs))])
-    ax.set(xlabel=x, ylabel="runs with a wrong merge, %", title=f"wrong merges vs {x}")
+    ax.set(xlabel=x, ylabel="runs with a wrong merge (solid), stalled (dashed), %",
+           title=f"wrong merges vs {x}")  # fmt: skip
     ax.set_ylim(bottom=0)
     files.append(_finish(fig, (ax,), out / f"wrong_merges_vs_{x}.png"))
 
