@@ -54,9 +54,10 @@ class SimConfig:
     max_steps: int | None = None
     #: accept only unambiguous, well-supported merges, and undo merges later contradicted
     merge_guard: bool = False
-    #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS²
-    #: (with ``merge_guard`` only)
-    guard_overlap: float = 0.5
+    #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS² (1.5: half
+    #: a window more than one matched window holds; issue 12, perfect mazes); with
+    #: ``merge_guard`` only
+    guard_overlap: float = 1.5
     #: start headings: ``north`` (thesis: every robot faces north) or ``random`` (seeded; each
     #: robot maps in its own turned frame and matching tries all four rotations)
     headings: str = "north"
@@ -113,6 +114,13 @@ class SimConfig:
             from .core.mapfile import load_map, resolve_map
 
             world = load_map(resolve_map(world))
+        return self.check_world(world)
+
+    def check_world(self, world: WorldMap) -> WorldMap:
+        """The robot count and start cells checked against a world (``Simulation`` calls
+        this for a world passed directly, so it gets the checks a loaded one gets)."""
+        if not isinstance(world, WorldMap):
+            raise ConfigError(f"a world must be a WorldMap, got {type(world).__name__}")
         if self.robots > world.free_cells:
             raise ConfigError(
                 f"{self.robots} robots do not fit on {world.name}: it has "

@@ -3,13 +3,14 @@
 import numpy as np
 import pytest
 
-from cslam_game import SimConfig, Simulation, simulate
+from cslam_game import SimConfig, Simulation
 from cslam_game.core import guard
 from cslam_game.core.directions import DIRECTIONS
 from cslam_game.core.landmarks import table
 from cslam_game.core.local_map import LocalMap
 from cslam_game.core.matching import candidate_windows, required_agree
 from cslam_game.core.merging import merge
+from cslam_game.core.pair_matching import pairs_reaching
 from cslam_game.core.rotation import turn_pos, turned_map
 from cslam_game.core.sensing import sense
 from tests.helpers import assert_map_matches_truth, world
@@ -39,21 +40,21 @@ def test_the_guard_refuses_a_match_that_another_turn_fits_as_well():
     b = explored(RING, cells, (3, 7))  # the same ring, seen from the opposite corner
     ws, need = 3, required_agree(80, 3)
     wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
-    pairs = guard.pairs_above(a, b, wa, wb, need)
+    pairs = pairs_reaching(a, b, wa, wb, need)
     alone = guard.choose(a, b, ws, pairs)
     assert alone.offset == (2, 6)  # one turn only: the true offset, start (3, 7) - (1, 1)
     turned = turned_map(b, "thesis", 2)
     assert guard.best_clean(a, turned) == guard.best_clean(a, b)  # a perfect fit turned too
-    both = guard.choose(a, b, ws, pairs, other_turns=lambda: guard.best_clean(a, turned))
+    both = guard.choose(a, b, ws, pairs, rivals=lambda: guard.best_clean(a, turned))
     assert both.offset is None and both.first_refused[-1] == "ambiguous"
 
 
-def test_pairs_above_lists_every_window_pair_reaching_need():
+def test_pairs_reaching_lists_every_window_pair_reaching_need():
     a = explored(RING, RING.free_list()[:9], (1, 1))
     b = explored(RING, RING.free_list()[5:], (1, 6), turn=1)
     ws, need = 3, 6
     wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
-    got = {tuple(row) for row in guard.pairs_above(a, b, wa, wb, need).tolist()}
+    got = {tuple(row) for row in pairs_reaching(a, b, wa, wb, need).tolist()}
     expected = set()
     for i in range(len(wa.rows)):
         for j in range(len(wb.rows)):
@@ -150,8 +151,15 @@ def test_guard_with_random_headings_leaves_no_wrong_final_map(ap):
 @pytest.mark.parametrize("seed", [0, 2])
 def test_undo_across_turns_along_a_run(seed):
     """A run with undone merges: after each undo, every group of correct merges is true."""
-    config = SimConfig(map="map1", robots=5, seed=seed, ap=60, merge_guard=True,
-                       headings="random")  # fmt: skip
+    config = SimConfig(
+        map="map1",
+        robots=5,
+        seed=seed,
+        ap=60,
+        merge_guard=True,
+        headings="random",
+        guard_overlap=0.5,
+    )  # fmt: skip  (more undoing)
     sim = Simulation(config)
     checked = 0
     while not sim.finished:
@@ -164,3 +172,40 @@ def test_undo_across_turns_along_a_run(seed):
     assert sim.undone and checked
     assert any(m.rotation != 0 for m in sim.merges)  # merges across turns
     assert sim.result().map_accuracy == 1.0
+
+
+def test_clean_agreement_is_the_correlations_value_at_every_offset():
+    """The guard's slice count equals the FFT correlations, conflicts included."""
+    cells = RING.free_list()
+    a = explored(RING, cells[:12], (1, 1))
+    b = explored(RING, cells[6:], (1, 7))
+    agree, conflicts = guard.overlap_evidence(a.grid, b.grid)
+    h, w = agree.shape
+    seen = set()
+    for dr in range(-8, 9):
+        for dc in range(-12, 13):
+            at_, al, ab, ar = a.frame_bounds()
+            bt, bl, bb, br = b.frame_bounds()
+            if max(at_, bt + dr) >= min(ab, bb + dr) or max(al, bl + dc) >= min(ar, br + dc):
+                continue  # no overlap: the correlations hold no entry for this offset
+            shift = (dr + a.origin[0] - b.origin[0], dc + a.origin[1] - b.origin[1])
+            at = (shift[0] % h, shift[1] % w)
+            expected = -1 if conflicts[at] else int(agree[at])
+            assert guard.clean_agreement(a, b, (dr, dc)) == expected, (dr, dc)
+            seen.add(expected > 0)
+    assert seen == {True, False}
+
+
+def test_a_match_no_larger_than_its_window_waits_for_the_overlap_to_grow():
+    """One window reaching AP is not enough: the overlap must hold 1.5 windows' worth."""
+    cells = RING.free_list()
+    a = explored(RING, cells, (1, 1))
+    b = explored(RING, [(1, 1), (1, 2), (1, 3)], (1, 1))  # a short stretch: a small overlap
+    ws, need = 3, required_agree(60, 3)
+    wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
+    pairs = pairs_reaching(a, b, wa, wb, need)
+    agree = guard.clean_agreement(a, b, (0, 0))
+    assert ws * ws <= agree < 1.5 * ws * ws  # more than a window, less than 1.5 windows
+    assert guard.choose(a, b, ws, pairs, min_overlap=0.5).offset == (0, 0)
+    verdict = guard.choose(a, b, ws, pairs, min_overlap=SimConfig().guard_overlap)
+    assert verdict.offset is None and verdict.first_refused[-1] == "thin"

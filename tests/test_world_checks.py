@@ -11,7 +11,7 @@ import pytest
 from cslam_game import SimConfig
 from cslam_game.core.simulation import Simulation
 from cslam_game.core.world import WorldMap
-from cslam_game.errors import MapError
+from cslam_game.errors import ConfigError, MapError
 
 CORRIDOR = np.array(
     [
@@ -74,3 +74,20 @@ def test_replace_checks_again_and_the_name_must_be_text():
         dataclasses.replace(world, markers={2: (2, 2)})
     with pytest.raises(MapError, match="name must be a string"):
         WorldMap(CORRIDOR.copy(), name=3)
+
+
+@pytest.mark.parametrize(
+    "fields, words",
+    [
+        ({"robots": 4}, "4 robots do not fit"),
+        ({"robots": 1, "starts": ((0, 0),)}, "is on a wall"),
+        ({"robots": 1, "starts": ((5, 1),)}, "outside the 3x5 map"),
+    ],
+)
+def test_a_world_passed_to_simulation_gets_the_config_checks(fields, words):
+    """Robots that do not fit and starts on walls are refused as for a loaded map, not
+    left to fail deep inside the run (a numpy error) or to start a robot in a wall."""
+    world = WorldMap(CORRIDOR.copy(), "corridor", {})
+    config = SimConfig(ws=2, ap=50, **fields)  # the config names another map: world wins
+    with pytest.raises(ConfigError, match=words):
+        Simulation(config, world)

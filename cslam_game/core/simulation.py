@@ -23,12 +23,12 @@ from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_frames, members_of
 from .guard import best_clean, choose
-from .guard import pairs_above as guard_pairs
 from .landmarks import table, true_landmarks
 from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
+from .pair_matching import pairs_reaching
 from .planning import Route, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turn_windows, turned_map
@@ -71,7 +71,7 @@ class Simulation:
 
     def __init__(self, config: SimConfig, world: WorldMap | None = None):
         self.config = config
-        self.world = world if world is not None else config.load_world()
+        self.world = config.load_world() if world is None else config.check_world(world)
         self.values = table(config.landmarks)
         self.need = required_agree(config.ap, config.ws)
         free = self.world.free_cells
@@ -249,6 +249,8 @@ class Simulation:
         #: count then: maps only gain knowledge (unknown -> known, yellow -> landmark) unless
         #: sensing overwrites a cell, so a conflict stays until the count changes
         self._refused: dict[tuple, int] = {}
+        #: the same for the merge guard: per (map uids, turn), the offsets that conflicted
+        self._guard_conflicts: dict[tuple, tuple[int, set]] = {}
 
     # -- matching and merging ----------------------------------------------------
 
@@ -276,6 +278,9 @@ class Simulation:
             for uid in [u for u in self._window_cache if u not in maps]:
                 del self._window_cache[uid]
             self._turn_cache.keep_only(maps)
+        if len(self._guard_conflicts) > 2 * len(self.turns) * len(maps) ** 2:
+            for key in [k for k in self._guard_conflicts if not {k[0], k[1]} <= maps]:
+                del self._guard_conflicts[key]
 
     def _proposal(
         self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None, turn: int = 0
@@ -297,12 +302,19 @@ class Simulation:
         if len(self.turns) == 1:
             windows = (self._windows(ga.map), self._windows(gb.map))
             pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
-            others = None
         else:  # B turned: list its pairs afresh; rivals come from all four turns
             wb = turn_windows(self._windows(gb.map), gb.map.shape, self.config.landmarks, turn)
-            pairs = guard_pairs(ga.map, b_map, self._windows(ga.map), wb, self.need)
-            others = self._other_turns(ga.map, gb.map, turn)
-        verdict = choose(ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, others)
+            pairs = pairs_reaching(ga.map, b_map, self._windows(ga.map), wb, self.need)
+        rivals = self._rivals(ga.map, gb.map, turn)
+        known = self._guard_conflicts.get((ga.map.uid, gb.map.uid, turn))
+        if known is None or known[0] != self.inconsistencies:  # see _setup_headings_and_radio
+            known = self._guard_conflicts[(ga.map.uid, gb.map.uid, turn)] = (
+                self.inconsistencies,
+                set(),
+            )
+        verdict = choose(
+            ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1]
+        )
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.first_refused is not None:
             offset, agree, window_a, window_b, reason = verdict.first_refused
@@ -312,16 +324,17 @@ class Simulation:
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
 
-    def _other_turns(self, a: LocalMap, b: LocalMap, turn: int):
-        """The guard's rival from B's other turns: asked for lazily, computed once."""
+    def _rivals(self, a: LocalMap, b: LocalMap, turn: int):
+        """The guard's rival from B's other turns (random headings; None with north
+        headings): asked for lazily, computed once."""
+        if len(self.turns) == 1:
+            return None
         found: list[int] = []
 
         def best() -> int:
             if not found:
-                cache = self._turn_cache
-                found.append(
-                    max(best_clean(a, cache.turned(b, k)) for k in self.turns if k != turn)
-                )
+                turned = self._turn_cache.turned
+                found.append(max(best_clean(a, turned(b, k)) for k in self.turns if k != turn))
             return found[0]
 
         return best
