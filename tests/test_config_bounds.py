@@ -88,7 +88,8 @@ def test_numpy_values_become_plain_python_and_the_result_is_json():
     assert type(config.merge_guard) is bool
     assert all(type(v) is int for cell in config.starts for v in cell)
     plain = SimConfig(robots=3, ws=5, ap=80, seed=2, max_steps=500, comm_range=50,
-                      merge_guard=True, starts=((1, 5), (1, 6), (1, 7)))  # fmt: skip
+                      merge_guard=True, guard_overlap=0.5,
+                      starts=((1, 5), (1, 6), (1, 7)))  # fmt: skip
     assert config == plain
     data = json.loads(json.dumps(simulate(config).to_dict()))
     assert data["robots"] == 3 and data["seed"] == 2
