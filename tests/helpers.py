@@ -101,3 +101,31 @@ def run_cli(capsys, *argv):
         code = exc.code
     out, err = capsys.readouterr()
     return code, out, err
+
+
+def edit_and_match(matcher, rng, ws: int, need: int, rounds: int, shape, full=True):
+    """Grow and edit two maps at random (scores can fall: an overwritten landmark) and,
+    after each round, check ``matcher`` against the plain loops of ``tests/reference``
+    and, with ``full``, against the full matcher ``best_match``."""
+    import numpy as np
+
+    from cslam_game.core.local_map import LocalMap
+    from cslam_game.core.matching import best_match, candidate_windows
+    from tests.reference import reference_best_match
+
+    codes = [UNKNOWN, YELLOW, WALL, 0, 1, 2]
+    maps = [LocalMap(rng.choice(codes, size=shape).astype(np.int8), (1, 1))]
+    maps.append(LocalMap(maps[0].grid.copy(), (0, 2)))
+    for _ in range(rounds):
+        for local in maps:
+            for _ in range(int(rng.integers(1, 4))):
+                r, c = (int(v) for v in rng.integers(-3, 8, 2))
+                local.set(r, c, int(rng.choice(codes[1:])))
+        a, b = maps
+        got = matcher.match(a, b, *(candidate_windows(m.grid, ws, need) for m in maps))
+        ref = reference_best_match(a.grid.tolist(), b.grid.tolist(), ws)
+        expected = ref if ref is not None and ref[0] >= need else None
+        assert (None if got is None else (got.agree, got.a_window, got.b_window)) == expected
+        if full:
+            assert got == best_match(a.grid, b.grid, ws, need)
+    return got, maps

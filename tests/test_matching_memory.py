@@ -8,6 +8,7 @@ best are kept (``pair_matching._Keeper``), so a step's peak stays small.
 from __future__ import annotations
 
 import tracemalloc
+from unittest import mock
 
 import numpy as np
 from hypothesis import given, settings
@@ -19,7 +20,7 @@ from cslam_game.core.guard import candidates
 from cslam_game.core.local_map import UNKNOWN, YELLOW, LocalMap
 from cslam_game.core.matching import best_match, candidate_windows, required_agree
 from cslam_game.core.pair_matching import PairMatcher, pairs_reaching
-from tests.reference import reference_best_match
+from tests.helpers import edit_and_match
 
 #: traced bytes one step may allocate at its peak (the code before took 178 MB here)
 STEP_PEAK = 40 * 2**20
@@ -92,42 +93,13 @@ def test_streamed_thinned_lists_track_the_reference(seed, ws, ap, every, thin):
     block: each answer must still be the plain loops'."""
     thin_min, ties = thin
     rng = np.random.default_rng(seed)
-    codes = [UNKNOWN, YELLOW, -1, 0, 1, 2]
-    maps = [LocalMap(rng.choice(codes, size=(ws + 2, ws + 3)).astype(np.int8), (1, 1))]
-    maps.append(LocalMap(maps[0].grid.copy(), (0, 2)))
     need = required_agree(ap, ws)
-    matcher = PairMatcher(ws, need, every)
-    saved = (
-        pair_matching.INCREMENTAL_MIN,
-        pair_matching.MAX_KEPT,
-        pair_matching.MAX_TIES,
-        pair_matching.THIN_MIN,
-        matching.BLOCK,
-        matching.DIRECT_CELLS,
-        pair_matching.TOPS,
-    )
-    pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT, pair_matching.TOPS = 0, 2, 1
-    pair_matching.MAX_TIES, pair_matching.THIN_MIN = ties, thin_min
-    matching.BLOCK, matching.DIRECT_CELLS = 1, 0  # one window of A per block
-    try:
-        for _ in range(10):
-            for local in maps:
-                for _ in range(int(rng.integers(1, 4))):
-                    r, c = (int(v) for v in rng.integers(-3, 8, 2))
-                    local.set(r, c, int(rng.choice(codes[1:])))
-            a, b = maps
-            got = matcher.match(a, b, *(candidate_windows(m.grid, ws, need) for m in maps))
-            ref = reference_best_match(a.grid.tolist(), b.grid.tolist(), ws)
-            expected = ref if ref is not None and ref[0] >= need else None
-            assert (None if got is None else (got.agree, got.a_window, got.b_window)) == expected
-    finally:
-        (
-            pair_matching.INCREMENTAL_MIN,
-            pair_matching.MAX_KEPT,
-            pair_matching.MAX_TIES,
-            pair_matching.THIN_MIN,
-            matching.BLOCK,
-            matching.DIRECT_CELLS,
-            pair_matching.TOPS,
-        ) = saved
+    thinning = dict(INCREMENTAL_MIN=0, MAX_KEPT=2, TOPS=1, MAX_TIES=ties, THIN_MIN=thin_min)
+    with (
+        mock.patch.multiple(pair_matching, **thinning),
+        mock.patch.multiple(matching, BLOCK=1, DIRECT_CELLS=0),  # one window of A per block
+    ):
+        got, (a, b) = edit_and_match(
+            PairMatcher(ws, need, every), rng, ws, need, 10, (ws + 2, ws + 3), full=False
+        )
     assert best_match(a.grid, b.grid, ws, need) == got

@@ -1,5 +1,7 @@
 """Incremental pair matching gives exactly the full matcher's answer, step after step."""
 
+from unittest import mock
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -9,7 +11,7 @@ from cslam_game.core import pair_matching
 from cslam_game.core.local_map import UNKNOWN, YELLOW, LocalMap
 from cslam_game.core.matching import best_match, candidate_windows, required_agree
 from cslam_game.core.pair_matching import PairMatcher
-from tests.reference import reference_best_match
+from tests.helpers import edit_and_match
 
 
 def run_all(incremental: bool | int, cases) -> list[dict]:
@@ -103,27 +105,9 @@ def test_random_edits_track_the_reference(seed, ws, ap, cap):
     Random edits also lower scores (an overwritten landmark), so with a small ``cap``
     a turn's kept best can vanish and the list must be made afresh."""
     rng = np.random.default_rng(seed)
-    codes = [UNKNOWN, YELLOW, -1, 0, 1, 2]
-    maps = [LocalMap(rng.choice(codes, size=(ws + 1, ws + 2)).astype(np.int8), (1, 1))]
-    maps.append(LocalMap(maps[0].grid.copy(), (0, 2)))
     need = required_agree(ap, ws)
-    matcher = PairMatcher(ws, need)
-    old = pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT
-    pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT = 0, cap
-    try:
-        for _ in range(12):
-            for local in maps:
-                for _ in range(int(rng.integers(1, 4))):
-                    r, c = (int(v) for v in rng.integers(-3, 8, 2))
-                    local.set(r, c, int(rng.choice(codes[1:])))
-            a, b = maps
-            got = matcher.match(a, b, *(candidate_windows(m.grid, ws, need) for m in maps))
-            ref = reference_best_match(a.grid.tolist(), b.grid.tolist(), ws)
-            expected = ref if ref is not None and ref[0] >= need else None
-            assert (None if got is None else (got.agree, got.a_window, got.b_window)) == expected
-            assert got == best_match(a.grid, b.grid, ws, need)
-    finally:
-        pair_matching.INCREMENTAL_MIN, pair_matching.MAX_KEPT = old
+    with mock.patch.multiple(pair_matching, INCREMENTAL_MIN=0, MAX_KEPT=cap):
+        edit_and_match(PairMatcher(ws, need), rng, ws, need, 12, (ws + 1, ws + 2))
 
 
 def test_ap_0_with_no_agreeing_cell_gives_the_full_matchers_zero_match():
