@@ -192,7 +192,7 @@ LEGEND = (
     ("unknown", fill_colour(-3)),
     ("wall", fill_colour(-1)),
     ("yellow field: free, not visited", fill_colour(-2)),
-    ("visited (true map: free), landmark value", fill_colour(0)),
+    ("visited (value); true map: free", fill_colour(0)),
     ("matched window, correct merge", palette.MATCH_OK),
     ("matched window, wrong merge", palette.MATCH_WRONG),
     ("conflicting cell, refused merge", palette.REFUSED),
