@@ -14,7 +14,7 @@ from . import palette
 
 LOG_LINES = 200
 #: the text of the line a restart leaves between two runs
-DIVIDER = "─" * 6 + " new run " + "─" * 6
+DIVIDER = "—" * 4 + " new run " + "—" * 4  #: em dashes: the font has no box-drawing lines
 
 Colour = tuple[int, int, int]
 

@@ -190,7 +190,7 @@ class PanelsView:
             into = entry.ghost.record.robots[0]
             label = f"robot{plural} {names}: merged into {into}"
             if self.text.width(label, hud.SMALL) > right - x - 2:
-                label = f"{names} → {into} (merged)"
+                label = f"{names} in {into} (merged)"
             colour = palette.TEXT_DIM
         else:
             label = f"robot{plural} {names}"
