@@ -4,7 +4,7 @@ box (the default font has no arrows or box-drawing lines)."""
 from __future__ import annotations
 
 import pygame
-from golden.scenes import stepped_app
+from golden.scenes import drawn_texts, stepped_app
 
 from cslam_game.config import SimConfig
 from cslam_game.ui import hud
@@ -15,17 +15,7 @@ MISSING = "\ue000"
 
 
 def drawn_strings(app) -> set[str]:
-    seen: set[str] = set()
-    original = app.text.draw
-
-    def draw(target, text, pos, size=hud.NORMAL, colour=(0, 0, 0)):
-        seen.add(text)
-        return original(target, text, pos, size, colour)
-
-    app.text.draw = draw
-    app.draw()
-    app.text.draw = original
-    return seen
+    return {text for text, _ in drawn_texts(app)}
 
 
 def missing_glyphs(font: pygame.font.Font, texts) -> set[str]:

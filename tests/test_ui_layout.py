@@ -6,7 +6,7 @@ from __future__ import annotations
 import pygame
 import pytest
 from golden import scenes
-from golden.scenes import stepped_app
+from golden.scenes import drawn_texts, stepped_app
 
 from cslam_game.config import SimConfig
 from cslam_game.ui import hud, layout
@@ -15,29 +15,12 @@ SIZES = [(640, 400), (1280, 800), (1920, 1080), (2560, 1440)]
 CONFIG = SimConfig(map="map1", robots=16, seed=0)
 
 
-def record_text(app) -> list[pygame.Rect]:
-    """Every text drawn by the game (not the widgets), as screen rectangles."""
-    drawn: list[pygame.Rect] = []
-    original = app.text.draw
-
-    def draw(target, text, pos, size=hud.NORMAL, colour=(0, 0, 0)):
-        rect = original(target, text, pos, size, colour)
-        if target is app.screen:
-            drawn.append(rect)
-        return rect
-
-    app.text.draw = draw
-    app.draw()
-    app.text.draw = original
-    return drawn
-
-
 @pytest.mark.parametrize("size", SIZES)
 def test_regions_do_not_overlap_and_text_stays_inside(size):
     app = stepped_app(CONFIG, 60, size)
     try:
         lay = app.layout
-        texts = record_text(app)
+        texts = [rect for _, rect in drawn_texts(app, screen_only=True)]
         settings = pygame.Rect(0, 0, lay.sidebar.width, app.panel.bottom)
         regions = {
             "settings": settings,
@@ -85,16 +68,7 @@ def test_long_log_lines_wrap_instead_of_being_cut():
     try:
         long = "step 99: 1,2,3,4,5,6,7,8 + 9,10,11,12,13,14,15,16 at 100 %: refused, 85 cells"
         app.add_log(long)
-        drawn: list[str] = []
-        original = app.text.draw
-
-        def draw(target, text, pos, size=hud.NORMAL, colour=(0, 0, 0)):
-            drawn.append(text)
-            return original(target, text, pos, size, colour)
-
-        app.text.draw = draw
-        app.draw()
-        joined = " ".join(t.strip() for t in drawn)
+        joined = " ".join(t.strip() for t, _ in drawn_texts(app))
         assert long in joined and "…" not in joined.split("step 99")[1]
     finally:
         app.close()

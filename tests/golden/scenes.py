@@ -100,6 +100,28 @@ def stepped_app(config: SimConfig, steps: int, size=WINDOW_SIZE):
     return app
 
 
+def drawn_texts(app, screen_only: bool = False) -> list[tuple[str, object]]:
+    """Draw the window once and return every text the game drew (not the widgets) with
+    its rectangle; ``screen_only``: only what went straight onto the window."""
+    from cslam_game.ui import hud
+
+    drawn = []
+    original = app.text.draw
+
+    def draw(target, text, pos, size=hud.NORMAL, colour=(0, 0, 0)):
+        rect = original(target, text, pos, size, colour)
+        if not screen_only or target is app.screen:
+            drawn.append((text, rect))
+        return rect
+
+    app.text.draw = draw
+    try:
+        app.draw()
+    finally:
+        app.text.draw = original
+    return drawn
+
+
 def render_window(steps: int = WINDOW_STEPS):
     """The whole window after ``steps`` steps of ``window_config()``, drawn headless."""
     from cslam_game.ui.modes import RECORD_DT
