@@ -11,27 +11,27 @@ audit the result (merge labels, map accuracy); no robot decision reads it.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..config import SimConfig
+from .audit import choose_starts, run_result
 from .comm import Radio
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_frames, members_of
 from .guard import best_clean, choose
-from .landmarks import table, true_landmarks
-from .local_map import UNKNOWN, WALL, YELLOW, LocalMap
+from .landmarks import table
+from .local_map import LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
 from .pair_matching import pairs_reaching
 from .planning import Route, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
-from .rotation import TurnCache, start_turns, turn_pos, turn_windows, turned_map
+from .rotation import TurnCache, start_turns, turn_pos, turn_windows
 from .sensing import sense
 from .turn_matching import TurnMatch, TurnMatcher
 from .world import WorldMap
@@ -535,88 +535,11 @@ class Simulation:
         return self.group_of(0)
 
     def result(self) -> RunResult:
-        n, free = len(self.robots), self.world.free_cells
-        return RunResult(
-            steps=self.step_count,
-            explored=self.explored,
-            all_merged=len(self.groups) == 1,
-            robots=n,
-            ws=self.config.ws,
-            ap=self.config.ap,
-            seed=self.config.seed,
-            map=self.world.name,
-            free_cells=free,
-            lower_bound=math.ceil((free - n) / n),
-            merges=tuple(self.merges),
-            wrong_merges=sum(not m.correct for m in self.merges),
-            inconsistencies=self.inconsistencies,
-            map_accuracy=self.map_accuracy(self.finishing_group()),
-            elapsed_s=self.elapsed_s,
-            match_s=self.match_s,
-            starts=tuple(r.start for r in self.robots),
-            refused_merges=self.refused_merges,
-            merge_guard=self.guard,
-            guarded_out=self.guarded_out,
-            undone_merges=len(self.undone),
-            refusals=tuple(self.refusals),
-            stalled=self.stalled,
-            undone=tuple(self.undone),
-            all_merged_step=self.all_merged_step(),
-            final_groups=tuple(tuple(m + 1 for m in g.members) for g in self.groups),
-        )
-
-    def all_merged_step(self) -> int | None:
-        """The step of the merge that left one group for good (0: one group from the start)."""
-        if len(self.groups) != 1:
-            return None
-        undone = {index for index, _ in self.undone}
-        kept = [m.step for i, m in enumerate(self.merges) if i not in undone]
-        return max(kept, default=0)
-
-    def map_accuracy(self, group: Group) -> float:
-        """Share of the map's known cells that agree with the truth, placed by the key's start."""
-        key = self.robots[group.key]
-        local = turned_map(group.map, self.config.landmarks, key.turn)  # to true north
-        return map_accuracy(local, key.start, self.world, self.config.landmarks)
+        return run_result(self)
 
 
 def _frame_of(local: LocalMap, index: tuple[int, int]) -> tuple[int, int]:
     return (index[0] - local.origin[0], index[1] - local.origin[1])
-
-
-def map_accuracy(
-    local: LocalMap, anchor: tuple[int, int], world: WorldMap, table_name: str
-) -> float:
-    """SPEC's ``map_accuracy``: wall on wall, yellow on free, the true landmark on a landmark."""
-    rows, cols = np.nonzero(local.grid != UNKNOWN)
-    if rows.size == 0:
-        return 1.0
-    codes = local.grid[rows, cols]
-    true_r = rows - local.origin[0] + anchor[0]
-    true_c = cols - local.origin[1] + anchor[1]
-    h, w = world.shape
-    inside = (true_r >= 0) & (true_r < h) & (true_c >= 0) & (true_c < w)
-    truth = np.full(codes.shape, WALL, dtype=np.int8)
-    values = true_landmarks(world.free, table_name)
-    truth[inside] = values[true_r[inside], true_c[inside]]
-    ok = np.where(
-        codes == WALL,
-        truth == WALL,
-        np.where(codes == YELLOW, truth != WALL, codes == truth),
-    )
-    return float(ok.mean())
-
-
-def choose_starts(world: WorldMap, config: SimConfig, rng: np.random.Generator):
-    """Given starts, else the map's markers for their robots and random distinct free cells."""
-    if config.starts is not None:
-        return list(config.starts)
-    fixed = {i: world.markers[i + 1] for i in range(config.robots) if i + 1 in world.markers}
-    taken = set(fixed.values())
-    pool = [cell for cell in world.free_list() if cell not in taken]
-    drawn = rng.choice(len(pool), size=config.robots - len(fixed), replace=False)
-    drawn_cells = iter(pool[k] for k in drawn.tolist())
-    return [fixed[i] if i in fixed else next(drawn_cells) for i in range(config.robots)]
 
 
 def simulate(config: SimConfig) -> RunResult:
