@@ -188,9 +188,13 @@ class PanelsView:
                 x += side + 2
         if entry.ghost:
             into = entry.ghost.record.robots[0]
-            label = f"robot{plural} {names}: merged into {into}"
-            if self.text.width(label, hud.SMALL) > right - x - 2:
-                label = f"{names} in {into} (merged)"
+            for label in (  # the longest wording that fits; the last one is clipped
+                f"robot{plural} {names}: merged into {into}",
+                f"{names} in {into} (merged)",
+                f"{names} in {into}",
+            ):
+                if self.text.width(label, hud.SMALL) <= right - x - 2:
+                    break
             colour = palette.TEXT_DIM
         else:
             label = f"robot{plural} {names}"
