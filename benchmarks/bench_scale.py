@@ -3,7 +3,7 @@
     python benchmarks/bench_scale.py [--steps 100] [--robots 1,5,16,50,100]
         [--sides 15,61,121,512] [--strategy thesis] [--guard] [--baseline DIR]
 
-Maps are perfect mazes (``perfect_maze.py``: one-cell alleys, no loops, like
+Maps are perfect mazes (``cslam maps generate --perfect``: one-cell alleys, no loops, like
 Moving AI's ``maze512-1-0``), never tuned for. Each cell of the table runs the
 first ``--steps`` steps (or the whole run if it ends sooner) of one seeded run
 (WS 5, AP 80, seed 0; the setup and step 0 not counted) in a subprocess,
@@ -19,27 +19,24 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from checkouts import ROOT, maze_file, worker_result
+
 BASELINE = "/work/wt/baseline"
 
 
 def worker(spec: dict) -> dict:
     """Run one configuration for ``steps`` steps with the cslam_game on the path."""
-    import cslam_game  # first: the checkout on PYTHONPATH (perfect_maze must not choose it)
+    import cslam_game
     from cslam_game import SimConfig, Simulation
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from perfect_maze import perfect_maze
+    from cslam_game.core.mapfile import load_map
 
     assert Path(cslam_game.__file__).resolve().is_relative_to(Path.cwd().resolve())
 
-    world = perfect_maze(spec["side"], 0)
+    world = load_map(spec["map"])
     if spec["robots"] > world.free_cells:
         return {"fits": False}
     config = SimConfig(
@@ -61,18 +58,7 @@ def worker(spec: dict) -> dict:
 
 
 def side_run(path: str, spec: dict) -> dict:
-    env = dict(os.environ, PYTHONPATH=path)
-    proc = subprocess.run(
-        [sys.executable, __file__, "--worker", json.dumps(spec)],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=path,
-        check=False,
-    )
-    if proc.returncode != 0:
-        return {"fits": True, "error": (proc.stderr.strip().splitlines() or ["?"])[-1]}
-    return json.loads(proc.stdout.splitlines()[-1])
+    return {"fits": True, **worker_result(path, __file__, spec)}
 
 
 def main() -> int:
@@ -101,8 +87,8 @@ def main() -> int:
     for n in robots:
         cells = []
         for side in sides:
-            spec = dict(side=side, robots=n, steps=args.steps, strategy=args.strategy,
-                        guard=args.guard)  # fmt: skip
+            spec = dict(map=maze_file(side), robots=n, steps=args.steps,
+                        strategy=args.strategy, guard=args.guard)  # fmt: skip
             new = side_run(str(ROOT), spec)
             if not new.get("fits"):
                 cells.append("-")

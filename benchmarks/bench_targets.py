@@ -13,14 +13,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import resource
-import subprocess
 import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from checkouts import ROOT, maze_file, worker_result
+
 BASELINE = "/work/wt/baseline"
 
 #: name -> (configurations, per-step target ms or None, whole-run target s or None, cap)
@@ -46,19 +45,13 @@ TARGETS = {
 
 
 def worker(spec: dict) -> dict:
-    import cslam_game  # first: the checkout on PYTHONPATH (perfect_maze must not choose it)
+    import cslam_game
     from cslam_game import SimConfig, Simulation
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from perfect_maze import perfect_maze
 
     assert Path(cslam_game.__file__).resolve().is_relative_to(Path.cwd().resolve())
 
     spec = dict(spec)
     cap = spec.pop("cap", None)
-    side = spec.pop("side", None)
-    if side is not None:
-        spec["map"] = perfect_maze(side, spec["seed"])
     c0 = time.process_time()
     sim = Simulation(SimConfig(**spec))
     while not sim.finished and (cap is None or sim.step_count < cap):
@@ -67,17 +60,6 @@ def worker(spec: dict) -> dict:
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return {"cpu": cpu, "steps": sim.step_count, "finished": sim.finished,
             "merges": len(sim.merges), "rss": rss, "match_s": sim.match_s}  # fmt: skip
-
-
-def side_run(path: str, spec: dict) -> dict:
-    env = dict(os.environ, PYTHONPATH=path)
-    proc = subprocess.run(
-        [sys.executable, __file__, "--worker", json.dumps(spec)],
-        capture_output=True, text=True, env=env, cwd=path, check=False,
-    )  # fmt: skip
-    if proc.returncode != 0:
-        return {"error": (proc.stderr.strip().splitlines() or ["?"])[-1]}
-    return json.loads(proc.stdout.splitlines()[-1])
 
 
 def main() -> int:
@@ -96,11 +78,13 @@ def main() -> int:
         totals = {"now": [0.0, 0], "baseline": [0.0, 0]}
         for spec in specs:
             spec = dict(spec, cap=cap)
+            if "side" in spec:  # a perfect maze, written by this checkout for both sides
+                spec["map"] = maze_file(spec.pop("side"), spec["seed"])
             sides = [("now", str(ROOT))] + (
                 [] if args.no_baseline else [("baseline", args.baseline)]
             )
             for label, path in sides:
-                got = side_run(path, spec)
+                got = worker_result(path, __file__, spec)
                 if "error" in got:
                     print(f"  {label} {spec}: error {got['error']}")
                     continue

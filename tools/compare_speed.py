@@ -16,13 +16,14 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from checkouts import run_with  # noqa: E402
+
 BASELINE = "/work/wt/baseline"
 
 
@@ -76,19 +77,11 @@ def worker() -> None:
 
 
 def run_side(path: str, specs: list[dict]) -> list[dict]:
-    env = dict(os.environ, PYTHONPATH=path)
-    proc = subprocess.run(
-        [sys.executable, __file__, "--worker"],
-        input=json.dumps(specs),
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=path,
-        check=False,
-    )
-    if proc.returncode != 0:
-        sys.exit(f"worker at {path} failed: {proc.stderr.strip().splitlines()[-1:]}")
-    return [json.loads(line) for line in proc.stdout.splitlines()]
+    try:
+        lines = run_with(path, __file__, ["--worker"], stdin=json.dumps(specs))
+    except RuntimeError as err:
+        sys.exit(f"worker at {path} failed: {err}")
+    return [json.loads(line) for line in lines]
 
 
 def main() -> int:

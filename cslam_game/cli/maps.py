@@ -18,6 +18,7 @@ from ..core.mapfile import (
     list_maps,
     load_map,
     maps_dir,
+    perfect_maze,
     read_map_grid,
     resolve_map,
     write_map,
@@ -84,7 +85,8 @@ def _add_generate(actions) -> None:
         "generate",
         help="write a random connected map",
         description="Write a seeded random map with a wall border and exactly --free connected "
-        "free cells: an alleys-only maze with loops and dead ends, plus --rooms open rooms.",
+        "free cells: an alleys-only maze with loops and dead ends, plus --rooms open rooms. "
+        "With --perfect: a perfect maze instead (one path between any two cells).",
     )
     p.add_argument(
         "--size",
@@ -94,7 +96,16 @@ def _add_generate(actions) -> None:
         help="grid size: N for NxN, or HxW (each side at least 3)",
     )
     p.add_argument(
-        "--free", required=True, type=int, metavar="N", help="number of free cells (all connected)"
+        "--free",
+        type=int,
+        metavar="N",
+        help="number of free cells, all connected (needed unless --perfect)",
+    )
+    p.add_argument(
+        "--perfect",
+        action="store_true",
+        help="a perfect maze: no loops, alleys one cell wide, like Moving AI's maze512-1-*; "
+        "its free cell count follows from --size (no --free, no --rooms)",
     )
     p.add_argument(
         "--seed",
@@ -211,6 +222,26 @@ def run_import(args: argparse.Namespace) -> int:
     return 0
 
 
+def _generated(args: argparse.Namespace) -> tuple[WorldMap, str]:
+    """The map ``generate`` asked for, and the options that make it again."""
+    size = args.size if isinstance(args.size, int) else "x".join(map(str, args.size))
+    if args.perfect:
+        if args.free is not None or args.rooms:
+            raise CslamError(
+                "--perfect takes no --free or --rooms: the size fixes the maze's cells"
+            )
+        return perfect_maze(args.size, args.seed), f"--size {size} --perfect --seed {args.seed}"
+    if args.free is None:
+        raise CslamError("--free N is needed (or --perfect for a perfect maze)")
+    progress = _Progress()
+    try:
+        world = generate_map(args.size, args.free, args.seed, rooms=args.rooms, progress=progress)
+    finally:
+        progress.close()
+    rooms = f" --rooms {args.rooms}" if args.rooms else ""
+    return world, f"--size {size} --free {args.free} --seed {args.seed}{rooms}"
+
+
 def _check_out(out: Path | None, force: bool) -> None:
     if out is not None:
         check_out(out, force)
@@ -251,15 +282,8 @@ def run_generate(args: argparse.Namespace) -> int:
     """Generate, then write to --out (never over a file without --force) or stdout."""
     _check_out(args.out, args.force)
     kind = _format_of(args)
-    progress = _Progress()
-    try:
-        world = generate_map(args.size, args.free, args.seed, rooms=args.rooms, progress=progress)
-    finally:
-        progress.close()
-    size = args.size if isinstance(args.size, int) else "x".join(map(str, args.size))
-    rooms = f" --rooms {args.rooms}" if args.rooms else ""
-    comment = f"made by: cslam maps generate --size {size} --free {args.free} --seed {args.seed}"
-    comment += rooms
+    world, made_by = _generated(args)
+    comment = f"made by: cslam maps generate {made_by}"
     if args.out is None:
         text = (
             format_movingai(world) if kind == "movingai" else f"; {comment}\n" + format_map(world)

@@ -5,7 +5,7 @@ Each job lives in its own module; this one gathers their public names:
 ``maptext`` (our format), ``movingai`` (``*.map``), ``mapio`` (reading and
 writing files of either format), ``mapfind`` (the maps folder and names),
 ``mapcheck`` (what makes a map usable), ``mapgen`` and ``maprooms`` (the
-generator). No pygame here.
+generator), ``mapperfect`` (perfect mazes). No pygame here.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from .mapcheck import (
 from .mapfind import list_maps, maps_dir, resolve_map
 from .mapgen import MAX_SIDE, capacity, generate_map
 from .mapio import check_out, format_for, is_movingai, load_map, open_map, read_map_grid, write_map
+from .mapperfect import perfect_maze
 from .maptext import FREE, WALL, format_map, parse_map
 from .movingai import format_movingai, parse_movingai
 
@@ -44,6 +45,7 @@ __all__ = [
     "open_map",
     "parse_map",
     "parse_movingai",
+    "perfect_maze",
     "read_map_grid",
     "resolve_map",
     "validate_world",

@@ -42,10 +42,10 @@ def generate_map(
     Time and memory grow about linearly with the area; ``progress`` (if given)
     gets a line like "attempt 1 of 3: trimming dead ends 40%" now and then.
     """
-    h, w = _check_size(size)
-    _check_int("free", free, 1)
-    _check_int("seed", seed, 0)
-    _check_int("rooms", rooms, 0)
+    h, w = check_size(size)
+    check_int("free", free, 1)
+    check_int("seed", seed, 0)
+    check_int("rooms", rooms, 0)
     limit = capacity(h, w) if rooms == 0 else (h - 2) * (w - 2)
     if free > limit:
         kind = "an alleys-only" if rooms == 0 else "a"
@@ -80,18 +80,18 @@ def _check_rooms(h: int, w: int, free: int, rooms: int) -> None:
         )
 
 
-def _check_size(size: int | tuple[int, int]) -> tuple[int, int]:
+def check_size(size: int | tuple[int, int]) -> tuple[int, int]:
     dims = (size, size) if isinstance(size, int) and not isinstance(size, bool) else size
     if not isinstance(dims, tuple) or len(dims) != 2:
         raise CslamError(f"size must be an int or a (rows, cols) pair, not {size!r}")
     for side in dims:
-        _check_int("size", side, 3)
+        check_int("size", side, 3)
         if side > MAX_SIDE:
             raise CslamError(f"size must be at most {MAX_SIDE}, not {side}")
     return int(dims[0]), int(dims[1])
 
 
-def _check_int(what: str, value: object, low: int) -> None:
+def check_int(what: str, value: object, low: int) -> None:
     if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < low:
         raise CslamError(f"{what} must be an integer >= {low}, not {value!r}")
 
