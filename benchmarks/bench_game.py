@@ -1,13 +1,15 @@
 """Frames per second of the game window while the simulation runs at full speed (not a test).
 
-    python benchmarks/bench_game.py [--seconds 10] [--size 1280x800]
+    python benchmarks/bench_game.py [--seconds 10] [--size 1280x800] [--only NAME]
 
 Each scene runs the real window loop (worker-thread stepping, drawing,
 flip) with no frame-rate cap and the speed at "max"; a finished run restarts
 with the next seed, so the maps keep changing. Targets: >= 30 fps on maze121
 with 16 robots, >= 20 fps with 32 robots, >= 60 fps on a 100-cell map with 5
-robots. Without a display it uses SDL's dummy driver (all drawing still
-happens; only the flip is free).
+robots, >= 30 fps on a 512x512 perfect maze (like Moving AI's maze512-1-0) with 16
+robots and >= 20 fps with 100 (issue 13: the game stays responsive). Without a
+display it uses SDL's dummy driver (all drawing still happens; only the flip is
+free).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 
 from cslam_game.config import SimConfig  # noqa: E402
+from cslam_game.core.mapfile import perfect_maze  # noqa: E402
 from cslam_game.ui.app import App  # noqa: E402
 from cslam_game.ui.controller import SPEEDS  # noqa: E402
 from cslam_game.ui.modes import run_loop  # noqa: E402
@@ -37,6 +40,8 @@ SCENES = (
     ("maze121, 16 robots", SimConfig(map="maze121", robots=16, seed=0), 30),
     ("maze121, 32 robots (issue 6)", SimConfig(map="maze121", robots=32, seed=0), 20),
     ("map1 (96 free cells), 5 robots", SimConfig(map="map1", robots=5, seed=0), 60),
+    ("512x512 perfect maze, 16 robots", SimConfig(map=perfect_maze(512), robots=16, seed=0), 30),
+    ("512x512 perfect maze, 100 robots", SimConfig(map=perfect_maze(512), robots=100, seed=0), 20),
 )
 
 
@@ -103,6 +108,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description="frames per second of cslam-game")
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--size", default="1280x800")
+    parser.add_argument("--only", default="", help="only the scenes whose name holds this")
     parser.add_argument(
         "--back", type=int, metavar="STEPS", help="time stepping back after STEPS steps instead"
     )
@@ -114,6 +120,8 @@ def main() -> int:
     print(f"video driver: {os.environ.get('SDL_VIDEODRIVER', 'default')}, window {args.size}")
     worst = 0
     for name, config, target in SCENES:
+        if args.only not in name:
+            continue
         fps, steps, restarts = bench(config, size, args.seconds)
         ok = "ok" if fps >= target else "BELOW TARGET"
         print(

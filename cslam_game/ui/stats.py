@@ -58,6 +58,9 @@ class MatchStats:
         self._values: dict[Pair, tuple[tuple, float]] = {}
         self._ws = 0
         self.version = 0  #: counts changes of the values (the window redraws on a change)
+        #: the last ``percents`` answer, (snapshot, version, list): every frame asks, and
+        #: with 100 robots sorting the 4,950 pairs again took a third of a frame
+        self._listed: tuple | None = None
 
     def refresh(self, shot: Snapshot, budget_s: float | None = None) -> None:
         if shot.ws != self._ws:
@@ -76,11 +79,16 @@ class MatchStats:
 
     def percents(self, shot: Snapshot) -> list[tuple[Pair, float | None]]:
         """(pair, percent) of the unmerged pairs, best first; TOO_SMALL, then None (unknown)."""
+        listed = self._listed
+        if listed is not None and listed[0] is shot and listed[1] == self.version:
+            return listed[2]
         out = []
         for a, b in unmerged(shot):
             value = self._values.get((a.key, b.key))
             out.append(((a.key, b.key), None if value is None else value[1]))
-        return sorted(out, key=lambda item: 2.0 if item[1] is None else -item[1])
+        out.sort(key=lambda item: 2.0 if item[1] is None else -item[1])
+        self._listed = (shot, self.version, out)
+        return out
 
     def reset(self) -> None:
         self._values.clear()
