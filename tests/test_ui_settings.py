@@ -163,3 +163,17 @@ def test_window_draws_with_the_golden_scene_and_a_dropdown_open():
         app.draw()
     finally:
         app.close()
+
+
+def test_a_slider_holds_a_command_line_value_beyond_its_range():
+    """`cslam-game --robots 40 --ws 9`: the sliders show 40 and 9 and Apply keeps them."""
+    app = App(SimConfig(map="map1", robots=40, ws=9), (1000, 650), resizable=False)
+    try:
+        assert app.panel.labels["robots"].text == "robots 40"
+        assert app.panel.labels["ws"].text == "WS 9"
+        built = app.panel.build(app.config)
+        assert (built.robots, built.ws) == (40, 9)
+        app.panel.set_value("robots", 3)  # the usual range still works
+        assert app.panel.build(app.config).robots == 3
+    finally:
+        app.close()

@@ -106,6 +106,7 @@ class SettingsPanel:
         self.row_h, self.label_w = row_h, label_w
         self.widgets: dict[str, object] = {}
         self.labels: dict[str, UILabel] = {}
+        self.sliders: dict[str, SliderSpec] = {}  #: each slider's range as built
         self._y = rect.y + PAD
         head = pygame.Rect(rect.x + PAD, self._y, rect.width - 2 * PAD, row_h - 4)
         UILabel(head, "Settings", manager)
@@ -147,7 +148,12 @@ class SettingsPanel:
 
     def _add_slider(self, name: str, spec: SliderSpec, value) -> None:
         label_rect, rect = self._cells()
-        start = min(max(int(round(value)), spec.low), spec.high)
+        start = int(round(value))
+        # a value from the command line beyond the range (--robots 100) widens it, as a
+        # drop-down gains the value it lacks: clamping would show 16 and Apply would restart
+        # with 16 without a word
+        spec = SliderSpec(min(spec.low, start), max(spec.high, start), spec.label)
+        self.sliders[name] = spec
         self.labels[name] = UILabel(label_rect, f"{spec.label} {start}", self.manager)
         self.widgets[name] = UIHorizontalSlider(rect, start, (spec.low, spec.high), self.manager)
 
@@ -172,7 +178,7 @@ class SettingsPanel:
             for name, widget in self.widgets.items():
                 if widget is event.ui_element:
                     self.labels[name].set_text(
-                        f"{SLIDERS[name].label} {int(widget.get_current_value())}"
+                        f"{self.sliders[name].label} {int(widget.get_current_value())}"
                     )
         return event.type == pygame_gui.UI_BUTTON_PRESSED and event.ui_element is self.apply
 
@@ -188,9 +194,9 @@ class SettingsPanel:
         """Set a widget as a user would (tests, and the app after N changes the seed)."""
         widget = self.widgets[name]
         if isinstance(widget, UIHorizontalSlider):
-            spec = SLIDERS[name]
+            spec = self.sliders[name]
             widget.set_current_value(min(max(int(value), spec.low), spec.high))
-            self.labels[name].set_text(f"{SLIDERS[name].label} {int(widget.get_current_value())}")
+            self.labels[name].set_text(f"{spec.label} {int(widget.get_current_value())}")
         elif isinstance(widget, UIDropDownMenu):
             widget.selected_option = (str(value), str(value))
             widget.rebuild()
