@@ -124,3 +124,16 @@ def test_the_wheel_zooms_the_true_map_and_a_drag_pans_it_within_its_area():
         assert app.zoom == 1 and app.true_map_geometry() == (rect, tile)
     finally:
         app.close()
+
+
+def test_small_panels_still_name_their_robots():
+    """With 60 robots the panels are too narrow for "robot 42": the number shows, not "robot…"."""
+    app = stepped_app(SimConfig(map="maze61", robots=60, seed=0), 1, (1280, 800))
+    try:
+        texts = {t.strip() for t, _ in drawn_texts(app)}
+        alone = [g.members[0] + 1 for g in app.snapshot.groups if len(g.members) == 1]
+        assert len(alone) > 40
+        assert all(f"robot {k}" in texts or str(k) in texts for k in alone)
+        assert not any(t.startswith("robot") and t.endswith("…") for t in texts)
+    finally:
+        app.close()

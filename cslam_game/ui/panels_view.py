@@ -198,6 +198,8 @@ class PanelsView:
             colour = palette.TEXT_DIM
         else:
             label = f"robot{plural} {names}"
+            if self.text.width(label, hud.SMALL) > right - x - 2:
+                label = names  # small panels (many robots): the numbers before the word
             colour = palette.TEXT
         label = self.text.clipped(label, hud.SMALL, right - x - 2)
         self.text.draw(target, label, (x + 2, cell.y + 2), hud.SMALL, colour)
