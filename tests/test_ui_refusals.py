@@ -33,7 +33,7 @@ def test_every_refusal_has_one_log_line_and_the_counts_agree():
             f"{first.conflicts} conflicting cell{'s' * (first.conflicts != 1)}"
         )
         status = app.status()
-        assert status.refused == sim.refused_merges >= len(sim.refusals)
+        assert status.refused == len(sim.refusals) == len(lines)
     finally:
         app.close()
 

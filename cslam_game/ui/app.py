@@ -225,7 +225,7 @@ class App(Controller):
             wrong=shot.wrong_merges,
             guard=shot.guard,
             undone=len(shot.undone),
-            refused=shot.refused_merges,
+            refused=shot.refusal_count,
             ending=shot.ending,
             comm=comm_text(shot),
             fps=self.fps,

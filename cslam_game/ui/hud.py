@@ -97,7 +97,9 @@ class Status:
     guard: bool = False  #: the merge guard is on
     undone: int = 0  #: merges the guard undid
     comm: str = ""  #: "comm: unlimited", "comm: range 6", ...
-    refused: int = 0  #: refused merges (refusal events) so far
+    #: distinct refused alignments so far: one log line each (the engine's ``refused_merges``
+    #: counts every attempt, thousands a step on big maps, and matches nothing on screen)
+    refused: int = 0
     ending: str | None = None  #: at the end: success or not, its step, the map's accuracy
 
 
