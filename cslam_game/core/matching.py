@@ -107,6 +107,34 @@ class Windows:
             got = self._onehot["channels"] = int(self.cells.max(initial=0)) + 2
         return got
 
+    def informed(self) -> np.ndarray:
+        """(n,) informative cells of each window (cached): a pair can agree on no more."""
+        got = self._onehot.get("informed")
+        if got is None:
+            got = self._onehot["informed"] = np.count_nonzero(self.cells >= WALL, axis=1)
+        return got
+
+    def able(self, need: int) -> tuple[Windows, np.ndarray | None]:
+        """The windows holding at least ``need`` informative cells, and their indices here
+        (None: all of them), cached per ``need``: only these can reach ``need`` agreeing
+        cells with any window, so a matcher needing more than the list's own ``need``
+        compares these alone (exact, and most of a list late in a run when the
+        matcher's floor has risen to a perfect 25 of 25)."""
+        key = ("able", need)
+        got = self._onehot.get(key)
+        if got is None:
+            index = np.flatnonzero(self.informed() >= need)
+            if len(index) == len(self.rows):
+                got = (self, None)
+            else:
+                sub = Windows(self.rows[index], self.cols[index], self.cells[index], self.ws, need)
+                sub._onehot["informed"] = self.informed()[index]
+                if "bits" in self._onehot:
+                    sub._onehot["bits"] = self._onehot["bits"][index]
+                got = (sub, index)
+            self._onehot[key] = got
+        return got
+
     def bits(self) -> np.ndarray:
         """(n, words) uint64: per cell 'is a wall' and 'is a landmark' bits, packed (cached).
 
@@ -116,13 +144,18 @@ class Windows:
         """
         got = self._onehot.get("bits")
         if got is None:
-            n, size = self.cells.shape
-            flags = np.zeros((n, 64 * -(-2 * size // 64)), bool)  # whole 64-bit words
-            np.equal(self.cells, WALL, out=flags[:, :size])
-            np.greater_equal(self.cells, 0, out=flags[:, size : 2 * size])
-            packed = np.packbits(flags, axis=1, bitorder="little")
-            got = self._onehot["bits"] = packed.view(np.uint64)
+            got = self._onehot["bits"] = pack_bits(self.cells)
         return got
+
+
+def pack_bits(cells: np.ndarray) -> np.ndarray:
+    """(n, ws²) codes -> (n, words) uint64: per cell 'is a wall', then per cell 'is a
+    landmark', packed little-endian into whole 64-bit words (``Windows.bits``)."""
+    n, size = cells.shape
+    flags = np.zeros((n, 64 * -(-2 * size // 64)), bool)
+    np.equal(cells, WALL, out=flags[:, :size])
+    np.greater_equal(cells, 0, out=flags[:, size : 2 * size])
+    return np.packbits(flags, axis=1, bitorder="little").view(np.uint64)
 
 
 def sure_cells(cells: np.ndarray) -> np.ndarray:
@@ -286,7 +319,7 @@ def candidate_windows(grid: np.ndarray, ws: int, need: int) -> Windows:
         return Windows(none, none, np.zeros((0, ws * ws), np.int8), ws, need)
     counts = box_sums(informative, ws)
     rows, cols = nonzero_2d(counts >= max(need, 1))
-    cells = grid.ravel()[(rows * w + cols)[:, None] + _window_offsets(ws, w)]
+    cells = grid.ravel()[(rows * w + cols)[:, None] + window_offsets(ws, w)]
     return Windows(rows, cols, cells, ws, need)
 
 
@@ -297,7 +330,7 @@ def _frozen(array: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=64)
-def _window_offsets(ws: int, width: int) -> np.ndarray:
+def window_offsets(ws: int, width: int) -> np.ndarray:
     """Flat offsets of a window's cells from its top-left cell, in a grid of ``width``."""
     return _frozen((np.arange(ws)[:, None] * width + np.arange(ws)[None, :]).ravel())
 

@@ -14,7 +14,7 @@ it made, so it stays exact.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -58,6 +58,8 @@ class _Checked:
     #: None: ``above`` holds every pair reaching AP; else per turn 0-3, every pair of
     #: that turn scoring at least this (the list grew too long; see ``_floors``)
     floors: np.ndarray | None
+    #: per turn, the row of ``above`` that is its best pair (``_best_rows``)
+    best: dict
 
 
 class PairMatcher:
@@ -100,18 +102,25 @@ class PairMatcher:
         if found is None:
             return None
         above, floors = found
-        if self.keeps(wa, stack.windows) and floors is not False:
-            floors = _floors(above, floors, self.ws, max(self.need, 1), self.cap)
-            if floors is not False:
-                kept = above if floors is None else above[above[:, 5] >= floors[above[:, 4]]]
-                bounds = a.frame_bounds(), b.frame_bounds()
-                self._checked = _Checked(
-                    a.uid, b.uid, len(a.log), len(b.log), *bounds, kept, floors
-                )
-        best = _best_per_turn(above, a, b, stack, self.ws)
+        bounds = a.frame_bounds(), b.frame_bounds()
+        if floors is _SAME:  # no kept pair changed and none was added: last step's verdict
+            best = seen.best
+            self._checked = replace(
+                seen, cursor_a=len(a.log), cursor_b=len(b.log), bounds_a=bounds[0],
+                bounds_b=bounds[1],
+            )  # fmt: skip
+        else:
+            best = _best_rows(above, b, stack, self.ws)
+            if self.keeps(wa, stack.windows) and floors is not False:
+                floors = _floors(above, floors, self.ws, max(self.need, 1), self.cap)
+                if floors is not False:
+                    kept = above if floors is None else above[above[:, 5] >= floors[above[:, 4]]]
+                    self._checked = _Checked(
+                        a.uid, b.uid, len(a.log), len(b.log), *bounds, kept, floors, best
+                    )
         if self.need < 1 and len(best) < len(stack.turns):  # AP 0, a turn where no cell
             return None  # agrees: its best is a pair scoring 0, which only the full matcher lists
-        return best
+        return {k: _match_of(row, a, b, self.ws) for k, row in best.items()}
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
         """The window pairs reaching AP the merge guard needs, as (A frame row, col, B
@@ -140,6 +149,8 @@ class PairMatcher:
         if seen is not None and seen.uid_a == a.uid and seen.uid_b == b.uid:
             keeper = self._changed(a, b, wa, stack, seen)
             above = keeper.rows()
+            if keeper.same:
+                return above, _SAME
             if seen.floors is None or _holds(above, seen.floors, low):
                 return above, keeper.verdict()
             # else a turn's kept best is gone, and its pairs below the floor were not kept
@@ -158,21 +169,42 @@ class PairMatcher:
         cb = changes_since(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
         kept = seen.above
         if len(kept) and (ca.touched is not None or cb.touched is not None):
-            kept = kept[_unchanged(kept, a, b, ca, cb)]
+            same = _unchanged(kept, a, b, ca, cb)
+            if not same.all():
+                kept = kept[same]
         keeper = _Keeper(ws, max(self.need, 1), seen.floors, b, stack, self.cap)
         keeper.add(kept, checked=True)
-        if len(ca.index):  # A's dirty windows against every turned window of B
-            for i, j, agree in pair_blocks(wa, ca.index, wb, None, keeper.need):
-                keeper.add(_listed(_columns(ca.index[i], j, agree), wa, a, b, stack))
-        if len(cb.index):  # B's dirty windows (every turn) against A's clean ones, from B's side
-            jb = np.flatnonzero(stack.tiled(cb.dirty))
-            for i, j, agree in pair_blocks(wb, jb, wa, None, keeper.need):
+        keeper.same = len(kept) == len(seen.above)  # until a pair is added
+        # only windows holding as many informative cells as the floor can reach it
+        need = keeper.need.cells
+        ia = _able(ca.index, wa, need)
+        if len(ia):  # A's dirty windows against every turned window of B
+            sub, at = wb.able(need)
+            for i, j, agree in pair_blocks(wa, ia, sub, None, keeper.need):
+                j = j if at is None else at[j]
+                keeper.add(_listed(_columns(ia[i], j, agree), wa, a, b, stack))
+        jb = _able(np.flatnonzero(stack.tiled(cb.dirty)), wb, need) if len(cb.index) else ()
+        if len(jb):  # B's dirty windows (every turn) against A's clean ones, from B's side
+            sub, at = wa.able(need)
+            for i, j, agree in pair_blocks(wb, jb, sub, None, keeper.need):
+                j = j if at is None else at[j]
                 if len(ca.index):
                     clean = ~ca.dirty[j]
                     i, j, agree = i[clean], j[clean], agree[clean]
                 if len(i):
                     keeper.add(_listed(_columns(j, jb[i], agree), wa, a, b, stack))
         return keeper
+
+
+def _able(index: np.ndarray, windows: Windows, need: int) -> np.ndarray:
+    """The windows of ``index`` holding at least ``need`` informative cells."""
+    if len(index) == 0 or need <= windows.need:  # every candidate window holds ``need``
+        return index
+    return index[windows.informed()[index] >= need]
+
+
+#: ``_update``'s floors when nothing changed since the last comparison
+_SAME = "same"
 
 
 class _Keeper:
@@ -195,6 +227,8 @@ class _Keeper:
         self.size = 0
         self.limit = self._limit(0)  # rows held before the next thinning
         self.overflow = False
+        #: the rows are exactly the last comparison's (set by the caller that knows)
+        self.same = False
 
     def _lowest(self, floors: np.ndarray) -> int:
         return int(min(floors[t] for t in self.stack.turns))
@@ -203,6 +237,10 @@ class _Keeper:
         """Take rows (``checked``: known to obey the current floors)."""
         if self.floors is not None and len(rows) and not checked:
             rows = rows[rows[:, 5] >= self.floors[rows[:, 4]]]
+        if len(rows) and not checked:
+            self.same = False
+        elif checked and not self.parts:  # a kept list obeys its floors: no need to thin it
+            self.limit = self._limit(len(rows))
         if len(rows):
             self.parts.append(rows)
             self.size += len(rows)
@@ -260,8 +298,21 @@ def _first_rows(above: np.ndarray, b: LocalMap, ws: int) -> np.ndarray:
         b_rows, b_cols = turn_corners(
             ties[:, 2] + b.origin[0], ties[:, 3] + b.origin[1], b.shape, ws, k
         )
-        keep.append(ties[np.lexsort((b_cols, b_rows, ties[:, 1], ties[:, 0]))[:1]])
+        first = _first_in_order(ties[:, 0], ties[:, 1], b_rows, b_cols)
+        keep.append(ties[first : first + 1])
     return np.concatenate(keep) if keep else above
+
+
+def _first_in_order(a_rows, a_cols, b_rows, b_cols) -> int:
+    """Index of the first of distinct window pairs in SPEC's tie order (A's window
+    row-major, then B's): one combined integer key and an argmin, O(n) where a lexsort
+    of four keys costs O(n log n) (a pair's tied list can hold thousands of rows)."""
+    keys = []
+    for values in (a_rows, a_cols, b_rows, b_cols):
+        low = values.min()
+        keys.append((values - low, int(values.max() - low) + 1))
+    (k0, _), (k1, s1), (k2, s2), (k3, s3) = keys
+    return int(np.argmin(((k0 * s1 + k1) * s2 + k2) * s3 + k3))
 
 
 def _floors(above: np.ndarray, floors: np.ndarray | None, ws: int, low: int, cap=None):
@@ -335,36 +386,39 @@ def _tops(pairs: np.ndarray, stack: TurnStack) -> np.ndarray:
     return pairs[agree == top[block]]
 
 
-def _best_per_turn(above: np.ndarray, a: LocalMap, b: LocalMap, stack: TurnStack, ws: int):
-    """Per turn present in ``above``: its best pair (see ``_first_best``), as {turn: Match}."""
+def _best_rows(above: np.ndarray, b: LocalMap, stack: TurnStack, ws: int) -> dict:
+    """Per turn present in ``above``: the row of its best pair (see ``_first_best``)."""
     if len(above) == 0:
         return {}
     turn, agree = above[:, 4], above[:, 5]
     if len(stack.turns) == 1:
-        return {stack.turns[0]: _first_best(above[agree == agree.max()], a, b, ws)}
+        return {stack.turns[0]: _first_best(above[agree == agree.max()], b, ws)}
     # scores are small ints: one count per (turn, score) gives every turn's top in one pass
     counts = np.bincount(turn * (ws * ws + 1) + agree, minlength=4 * (ws * ws + 1))
     seen = counts.reshape(4, ws * ws + 1) > 0
     top = ws * ws - np.argmax(seen[:, ::-1], axis=1)
     ties = above[agree == top[turn]]
     present = np.flatnonzero(seen.any(axis=1)).tolist()
-    return {k: _first_best(ties[ties[:, 4] == k], a, b, ws) for k in present}
+    return {k: _first_best(ties[ties[:, 4] == k], b, ws) for k in present}
 
 
-def _first_best(ties: np.ndarray, a: LocalMap, b: LocalMap, ws: int) -> Match:
-    """Of one turn's pairs at its top score, the first: row-major A window, then B *turned*."""
-    k = int(ties[0, 4])
-    if len(ties) == 1:  # the usual case: plain ints, no sorting
-        a_r, a_c, b_r, b_c = ties[0, :4].tolist()
-        b_window = turn_corners(b_r + b.origin[0], b_c + b.origin[1], b.shape, ws, k)
-    else:
-        b_rows, b_cols = ties[:, 2] + b.origin[0], ties[:, 3] + b.origin[1]
-        b_rows, b_cols = turn_corners(b_rows, b_cols, b.shape, ws, k)
-        first = np.lexsort((b_cols, b_rows, ties[:, 1], ties[:, 0]))[0]
-        a_r, a_c = ties[first, :2].tolist()
-        b_window = (b_rows[first], b_cols[first])
+def _first_best(ties: np.ndarray, b: LocalMap, ws: int) -> tuple[int, ...]:
+    """Of one turn's pairs at its top score, the first (row-major A window, then B
+    *turned*), as a row of ``_Checked.above``. The order holds while the maps grow: a
+    turned corner moves with B's shape by the same amount for every pair."""
+    if len(ties) == 1:  # the usual case: no sorting
+        return tuple(ties[0].tolist())
+    b_rows, b_cols = ties[:, 2] + b.origin[0], ties[:, 3] + b.origin[1]
+    b_rows, b_cols = turn_corners(b_rows, b_cols, b.shape, ws, int(ties[0, 4]))
+    return tuple(ties[_first_in_order(ties[:, 0], ties[:, 1], b_rows, b_cols)].tolist())
+
+
+def _match_of(row: tuple[int, ...], a: LocalMap, b: LocalMap, ws: int) -> Match:
+    """A row of ``_Checked.above`` as a Match in the maps' array indices (B turned)."""
+    a_r, a_c, b_r, b_c, k, agree = row
+    b_window = turn_corners(b_r + b.origin[0], b_c + b.origin[1], b.shape, ws, k)
     a_window = (a_r + a.origin[0], a_c + a.origin[1])
-    return Match(int(ties[0, 5]), ws, a_window, (int(b_window[0]), int(b_window[1])))
+    return Match(agree, ws, a_window, (int(b_window[0]), int(b_window[1])))
 
 
 @dataclass(frozen=True)

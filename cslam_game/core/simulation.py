@@ -25,7 +25,7 @@ from .groups import Group, compose, member_frames, members_of
 from .guard import best_clean, choose
 from .landmarks import table
 from .local_map import LocalMap
-from .matching import Match, Windows, candidate_windows, required_agree
+from .matching import Match, Windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
 from .pair_matching import pairs_reaching
@@ -34,6 +34,7 @@ from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turn_windows
 from .sensing import sense
 from .turn_matching import TurnMatch, TurnMatcher
+from .window_table import WindowTable
 from .world import WorldMap
 
 
@@ -115,6 +116,8 @@ class Simulation:
         self.elapsed_s = 0.0
         self._match_cache: dict[tuple[int, int], tuple[tuple, Match | None]] = {}
         self._window_cache: dict[int, tuple[int, Windows]] = {}
+        #: per map uid, its windows kept in place across versions (``window_table``)
+        self._window_tables: dict[int, WindowTable] = {}
         self._pair_matchers: dict[tuple[int, int], TurnMatcher] = {}
         self._setup_headings_and_radio()
         t0 = time.perf_counter()
@@ -277,6 +280,7 @@ class Simulation:
         if len(self._window_cache) > len(maps):
             for uid in [u for u in self._window_cache if u not in maps]:
                 del self._window_cache[uid]
+                self._window_tables.pop(uid, None)
             self._turn_cache.keep_only(maps)
         if len(self._guard_conflicts) > 2 * len(self.turns) * len(maps) ** 2:
             for key in [k for k in self._guard_conflicts if not {k[0], k[1]} <= maps]:
@@ -366,10 +370,14 @@ class Simulation:
         return match
 
     def _windows(self, local: LocalMap) -> Windows:
-        """The map's candidate windows for AP, rebuilt only when the map changed."""
+        """The map's candidate windows for AP, brought up to date only when the map changed
+        (from its ``WindowTable``: only the windows over changed cells are read anew)."""
         cached = self._window_cache.get(local.uid)
         if cached is None or cached[0] != local.version:
-            cached = (local.version, candidate_windows(local.grid, self.config.ws, self.need))
+            table = self._window_tables.get(local.uid)
+            if table is None:
+                table = self._window_tables[local.uid] = WindowTable(self.config.ws)
+            cached = (local.version, table.windows(local, self.need))
             self._window_cache[local.uid] = cached
         return cached[1]
 
@@ -438,6 +446,7 @@ class Simulation:
         self._turn_cache.forget(ga.map.uid, gb.map.uid)
         for uid in (ga.map.uid, gb.map.uid):  # their windows (and one-hot rows) are not needed
             self._window_cache.pop(uid, None)
+            self._window_tables.pop(uid, None)
         ga.map = joined
         if ga.tree is not None:
             ga.tree = (ga.tree, gb.tree, offset, len(self.merges) - 1, turn)

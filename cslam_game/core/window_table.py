@@ -1,0 +1,131 @@
+"""Every window of one map, kept in place while the map grows (issue 13 §2).
+
+``matching.candidate_windows`` gathers the cells of every candidate window of a
+map afresh; a matcher needs them once per map version, which late in a run is
+once per step per map, and gathering them costs more than comparing the few
+windows that changed. A map changes in a few cells a step (its log) and grows by
+whole rows and columns, so we keep one row per window position (its cells, its
+wall / landmark bits, its count of informative cells) and rewrite only the rows
+of windows that cover a changed cell or reach beyond the old extent. A
+version's candidate windows are then one selection of rows, equal to
+``candidate_windows`` (the tests compare them on random maps).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .local_map import WALL, LocalMap
+from .matching import Windows, box_sums, pack_bits, window_offsets
+
+#: up to this many changed cells, mark their windows one box each (else box-sum an image)
+FEW_CHANGES = 32
+
+
+@dataclass
+class WindowTable:
+    """One row per WS x WS window position of a map (row-major), as of its ``version``."""
+
+    ws: int
+    uid: int = -1
+    version: int = -1
+    cursor: int = 0  #: the map's log length when the rows were last brought up to date
+    bounds: tuple[int, int, int, int] = (0, 0, 0, 0)  #: the map's frame extent then
+    cells: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), np.int8))
+    bits: np.ndarray = field(default_factory=lambda: np.zeros((0, 1), np.uint64))
+    informed: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))
+
+    def windows(self, local: LocalMap, need: int) -> Windows:
+        """``candidate_windows(local.grid, ws, need)``, from the rows brought up to date."""
+        self._sync(local)
+        ws = self.ws
+        h, w = local.grid.shape
+        if min(h, w) < ws:
+            return _no_windows(ws, need)
+        index = np.flatnonzero(self.informed >= max(need, 1))
+        rows, cols = np.divmod(index, w - ws + 1)
+        found = Windows(rows, cols, np.take(self.cells, index, axis=0), ws, need)
+        found._onehot["bits"] = np.take(self.bits, index, axis=0)
+        found._onehot["informed"] = np.take(self.informed, index)
+        return found
+
+    def _sync(self, local: LocalMap) -> None:
+        """Rewrite the rows of windows that changed since the last call (all of them for
+        another map, or when the map changed without logging the cells)."""
+        if (local.uid, local.version) == (self.uid, self.version):
+            return
+        ws = self.ws
+        h, w = local.grid.shape
+        if min(h, w) < ws:
+            self.uid, self.version, self.cursor, self.bounds = local.uid, -1, 0, (0, 0, 0, 0)
+            return
+        bounds = local.frame_bounds()
+        logged = len(local.log) > self.cursor or bounds != self.bounds
+        if local.uid != self.uid or not logged or len(local.log) < self.cursor:
+            self._grow(h, w, 0, 0, 0, 0)  # another map, or unlogged writes: every row anew
+            stale = np.ones((h - ws + 1, w - ws + 1), bool)
+        else:
+            stale = self._moved(local, bounds)
+        index = np.flatnonzero(stale)
+        if len(index):
+            rows, cols = np.divmod(index, w - ws + 1)
+            cells = local.grid.ravel()[(rows * w + cols)[:, None] + window_offsets(ws, w)]
+            self.cells[index] = cells
+            self.bits[index] = pack_bits(cells)
+            self.informed[index] = np.count_nonzero(cells >= WALL, axis=1)
+        self.uid, self.version, self.cursor, self.bounds = (
+            local.uid, local.version, len(local.log), bounds
+        )  # fmt: skip
+
+    def _moved(self, local: LocalMap, bounds) -> np.ndarray:
+        """Per window position of the grid now: is its row stale? Rows of the old extent
+        move to their new positions; new positions and windows over logged cells are
+        stale."""
+        ws = self.ws
+        h, w = local.grid.shape
+        top, left = bounds[0] - self.bounds[0], bounds[1] - self.bounds[1]  # <= 0: grew
+        old_h, old_w = self.bounds[2] - self.bounds[0], self.bounds[3] - self.bounds[1]
+        o_r, o_c = -top, -left  # where the old grid's (0, 0) lies in the new one
+        if (old_h, old_w) != (h, w):
+            self._grow(h, w, old_h, old_w, o_r, o_c)
+        stale = np.ones((h - ws + 1, w - ws + 1), bool)
+        if min(old_h, old_w) >= ws:
+            stale[o_r : o_r + old_h - ws + 1, o_c : o_c + old_w - ws + 1] = False
+        cells = local.log[self.cursor :]
+        r0, c0 = local.origin
+        if len(cells) > FEW_CHANGES:
+            changed = np.zeros((h, w), bool)
+            at = np.array(cells, dtype=np.intp)
+            changed[at[:, 0] + r0, at[:, 1] + c0] = True
+            stale |= box_sums(changed, ws) > 0
+            return stale
+        for row, col in cells:  # the windows covering the cell: top-left within ws - 1 above-left
+            r, c = row + r0, col + c0
+            stale[max(r - ws + 1, 0) : r + 1, max(c - ws + 1, 0) : c + 1] = True
+        return stale
+
+    def _grow(self, h: int, w: int, old_h: int, old_w: int, o_r: int, o_c: int) -> None:
+        """New arrays for a grid of (h, w), the old rows moved to their new positions."""
+        ws = self.ws
+        ph, pw = h - ws + 1, w - ws + 1
+        cells = np.zeros((ph * pw, ws * ws), np.int8)
+        bits = np.zeros((ph * pw, _words(ws)), np.uint64)
+        informed = np.zeros(ph * pw, np.intp)
+        if min(old_h, old_w) >= ws and len(self.cells):
+            oh, ow = old_h - ws + 1, old_w - ws + 1
+            for new, old in ((cells, self.cells), (bits, self.bits), (informed, self.informed)):
+                view = new.reshape(ph, pw, *new.shape[1:])
+                view[o_r : o_r + oh, o_c : o_c + ow] = old.reshape(oh, ow, *old.shape[1:])
+        self.cells, self.bits, self.informed = cells, bits, informed
+
+
+def _words(ws: int) -> int:
+    """64-bit words of a window's packed wall / landmark bits (``pack_bits``)."""
+    return -(-2 * ws * ws // 64)
+
+
+def _no_windows(ws: int, need: int) -> Windows:
+    none = np.zeros(0, np.intp)
+    return Windows(none, none, np.zeros((0, ws * ws), np.int8), ws, need)
