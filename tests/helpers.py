@@ -103,10 +103,11 @@ def run_cli(capsys, *argv):
     return code, out, err
 
 
-def edit_and_match(matcher, rng, ws: int, need: int, rounds: int, shape, full=True):
+def edit_and_match(matcher, rng, ws: int, need: int, rounds: int, shape, full=True, windows=None):
     """Grow and edit two maps at random (scores can fall: an overwritten landmark) and,
     after each round, check ``matcher`` against the plain loops of ``tests/reference``
-    and, with ``full``, against the full matcher ``best_match``."""
+    and, with ``full``, against the full matcher ``best_match``. ``windows``: how a
+    map's candidate windows are made (``candidate_windows`` by default)."""
     import numpy as np
 
     from cslam_game.core.local_map import LocalMap
@@ -122,7 +123,8 @@ def edit_and_match(matcher, rng, ws: int, need: int, rounds: int, shape, full=Tr
                 r, c = (int(v) for v in rng.integers(-3, 8, 2))
                 local.set(r, c, int(rng.choice(codes[1:])))
         a, b = maps
-        got = matcher.match(a, b, *(candidate_windows(m.grid, ws, need) for m in maps))
+        make = windows or (lambda m: candidate_windows(m.grid, ws, need))
+        got = matcher.match(a, b, *(make(m) for m in maps))
         ref = reference_best_match(a.grid.tolist(), b.grid.tolist(), ws)
         expected = ref if ref is not None and ref[0] >= need else None
         assert (None if got is None else (got.agree, got.a_window, got.b_window)) == expected
