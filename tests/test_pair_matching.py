@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cslam_game import SimConfig, Simulation
-from cslam_game.core import pair_matching
+from cslam_game.core import pair_matching, window_table
 from cslam_game.core.local_map import UNKNOWN, YELLOW, LocalMap
 from cslam_game.core.matching import best_match, candidate_windows, required_agree
 from cslam_game.core.pair_matching import PairMatcher
@@ -150,12 +150,8 @@ def test_touched_windows_are_those_covering_a_change_or_new_extent(seed, ws, edi
             old = all(top <= r - o_r < bottom and left <= c - o_c < right for r, c in cells)
             expected[pr, pc] = not old or bool(cells & changed)
     for few in (0, 10**9):  # force the image, then the boxes
-        old_few = pair_matching.FEW_CHANGES
-        pair_matching.FEW_CHANGES = few
-        try:
-            got = pair_matching._touched(local, cursor, bounds, ws)
-        finally:
-            pair_matching.FEW_CHANGES = old_few
+        with mock.patch.object(window_table, "FEW_CHANGES", few):
+            got = window_table.touched_windows(local, cursor, bounds, ws)
         assert np.array_equal(got, expected)
 
 

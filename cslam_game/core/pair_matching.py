@@ -19,8 +19,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .local_map import LocalMap
-from .matching import Match, Need, Windows, best_match, box_sums, pair_blocks, pairs_at_least
+from .matching import Match, Need, Windows, best_match, pair_blocks, pairs_at_least
 from .rotation import TurnStack, turn_corners, turn_stack
+from .window_table import touched_windows
 
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
 INCREMENTAL_MIN = 2_000
@@ -169,7 +170,7 @@ class PairMatcher:
         cb = changes_since(b, seen.cursor_b, seen.bounds_b, stack.base, ws)
         kept = seen.above
         if len(kept) and (ca.touched is not None or cb.touched is not None):
-            same = _unchanged(kept, a, b, ca, cb)
+            same = _unchanged(kept, a, b, ca.touched, cb.touched)
             if not same.all():
                 kept = kept[same]
         keeper = _Keeper(ws, max(self.need, 1), seen.floors, b, stack, self.cap)
@@ -445,37 +446,10 @@ def changes_since(
     cached = windows._onehot.get(key)
     if cached is not None:
         return cached
-    touched = _touched(local, cursor, old_bounds, ws)
+    touched = touched_windows(local, cursor, old_bounds, ws)
     dirty = touched[windows.rows, windows.cols]
     got = windows._onehot[key] = Changes(dirty, np.flatnonzero(dirty), touched)
     return got
-
-
-#: up to this many changed cells, mark their windows one box each (else box-sum an image)
-FEW_CHANGES = 32
-
-
-def _touched(local: LocalMap, cursor: int, old_bounds, ws: int) -> np.ndarray:
-    """Per window position (top-left, array coordinates): does the window cover a cell
-    changed since log ``cursor`` or reach beyond the old extent ``old_bounds``?"""
-    o_r, o_c = local.origin
-    top, left, bottom, right = old_bounds
-    top, left, bottom, right = top + o_r, left + o_c, bottom + o_r, right + o_c
-    cells = local.log[cursor:]
-    if len(cells) > FEW_CHANGES:
-        changed = np.ones(local.grid.shape, dtype=bool)
-        changed[top:bottom, left:right] = False
-        at = np.array(cells, dtype=np.intp)
-        changed[at[:, 0] + o_r, at[:, 1] + o_c] = True
-        return box_sums(changed, ws) > 0
-    h, w = local.grid.shape
-    touched = np.zeros((h - ws + 1, w - ws + 1), dtype=bool)
-    touched[: max(top, 0)] = touched[max(bottom - ws + 1, 0) :] = True  # new rows
-    touched[:, : max(left, 0)] = touched[:, max(right - ws + 1, 0) :] = True  # new columns
-    for row, col in cells:  # the windows covering the cell: top-left within ws - 1 above-left
-        r, c = row + o_r, col + o_c
-        touched[max(r - ws + 1, 0) : r + 1, max(c - ws + 1, 0) : c + 1] = True
-    return touched
 
 
 def _reaching(wa: Windows, ia, wb: Windows, jb, need: int) -> np.ndarray:
@@ -521,15 +495,16 @@ def best_per_translation(pairs: np.ndarray) -> np.ndarray:
     return ranked[np.sort(first)]
 
 
-def _unchanged(above, a: LocalMap, b: LocalMap, ca: Changes, cb: Changes) -> np.ndarray:
-    """Which kept pairs have two windows whose cells did not change (their score holds).
+def _unchanged(above, a: LocalMap, b: LocalMap, touched_a, touched_b) -> np.ndarray:
+    """Which kept pairs have two windows whose cells did not change (their score holds),
+    given each map's ``touched_windows`` (None: nothing changed).
 
     A kept window lay inside the map's old extent, so ``touched`` covers it; with
     its cells unchanged it is still a candidate window.
     """
     same = np.ones(len(above), bool)
-    for (row, col), local, change in (((0, 1), a, ca), ((2, 3), b, cb)):
-        if change.touched is not None:
+    for (row, col), local, touched in (((0, 1), a, touched_a), ((2, 3), b, touched_b)):
+        if touched is not None:
             rows, cols = above[:, row] + local.origin[0], above[:, col] + local.origin[1]
-            same &= ~change.touched[rows, cols]
+            same &= ~touched[rows, cols]
     return same

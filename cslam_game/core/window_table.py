@@ -20,9 +20,6 @@ import numpy as np
 from .local_map import WALL, LocalMap
 from .matching import Windows, box_sums, pack_bits, window_offsets
 
-#: up to this many changed cells, mark their windows one box each (else box-sum an image)
-FEW_CHANGES = 32
-
 
 @dataclass
 class WindowTable:
@@ -81,30 +78,14 @@ class WindowTable:
 
     def _moved(self, local: LocalMap, bounds) -> np.ndarray:
         """Per window position of the grid now: is its row stale? Rows of the old extent
-        move to their new positions; new positions and windows over logged cells are
-        stale."""
-        ws = self.ws
+        move to their new positions; windows over logged cells or beyond the old extent
+        are stale (``touched_windows``)."""
         h, w = local.grid.shape
-        top, left = bounds[0] - self.bounds[0], bounds[1] - self.bounds[1]  # <= 0: grew
         old_h, old_w = self.bounds[2] - self.bounds[0], self.bounds[3] - self.bounds[1]
-        o_r, o_c = -top, -left  # where the old grid's (0, 0) lies in the new one
         if (old_h, old_w) != (h, w):
+            o_r, o_c = self.bounds[0] - bounds[0], self.bounds[1] - bounds[1]
             self._grow(h, w, old_h, old_w, o_r, o_c)
-        stale = np.ones((h - ws + 1, w - ws + 1), bool)
-        if min(old_h, old_w) >= ws:
-            stale[o_r : o_r + old_h - ws + 1, o_c : o_c + old_w - ws + 1] = False
-        cells = local.log[self.cursor :]
-        r0, c0 = local.origin
-        if len(cells) > FEW_CHANGES:
-            changed = np.zeros((h, w), bool)
-            at = np.array(cells, dtype=np.intp)
-            changed[at[:, 0] + r0, at[:, 1] + c0] = True
-            stale |= box_sums(changed, ws) > 0
-            return stale
-        for row, col in cells:  # the windows covering the cell: top-left within ws - 1 above-left
-            r, c = row + r0, col + c0
-            stale[max(r - ws + 1, 0) : r + 1, max(c - ws + 1, 0) : c + 1] = True
-        return stale
+        return touched_windows(local, self.cursor, self.bounds, self.ws)
 
     def _grow(self, h: int, w: int, old_h: int, old_w: int, o_r: int, o_c: int) -> None:
         """New arrays for a grid of (h, w), the old rows moved to their new positions."""
@@ -119,6 +100,33 @@ class WindowTable:
                 view = new.reshape(ph, pw, *new.shape[1:])
                 view[o_r : o_r + oh, o_c : o_c + ow] = old.reshape(oh, ow, *old.shape[1:])
         self.cells, self.bits, self.informed = cells, bits, informed
+
+
+#: up to this many changed cells, mark their windows one box each (else box-sum an image)
+FEW_CHANGES = 32
+
+
+def touched_windows(local: LocalMap, cursor: int, old_bounds, ws: int) -> np.ndarray:
+    """Per window position (top-left, array coordinates): does the window cover a cell
+    changed since log ``cursor`` or reach beyond the old extent ``old_bounds``?"""
+    o_r, o_c = local.origin
+    top, left, bottom, right = old_bounds
+    top, left, bottom, right = top + o_r, left + o_c, bottom + o_r, right + o_c
+    cells = local.log[cursor:]
+    if len(cells) > FEW_CHANGES:
+        changed = np.ones(local.grid.shape, dtype=bool)
+        changed[top:bottom, left:right] = False
+        at = np.array(cells, dtype=np.intp)
+        changed[at[:, 0] + o_r, at[:, 1] + o_c] = True
+        return box_sums(changed, ws) > 0
+    h, w = local.grid.shape
+    touched = np.zeros((h - ws + 1, w - ws + 1), dtype=bool)
+    touched[: max(top, 0)] = touched[max(bottom - ws + 1, 0) :] = True  # new rows
+    touched[:, : max(left, 0)] = touched[:, max(right - ws + 1, 0) :] = True  # new columns
+    for row, col in cells:  # the windows covering the cell: top-left within ws - 1 above-left
+        r, c = row + o_r, col + o_c
+        touched[max(r - ws + 1, 0) : r + 1, max(c - ws + 1, 0) : c + 1] = True
+    return touched
 
 
 def _words(ws: int) -> int:
