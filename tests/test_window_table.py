@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cslam_game import SimConfig, Simulation
-from cslam_game.core import pair_matching
+from cslam_game.core import pair_matching, window_table
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.matching import candidate_windows, pairs_at_least, required_agree
 from cslam_game.core.pair_matching import PairMatcher, _first_in_order
@@ -35,6 +35,8 @@ def test_windows_kept_in_place_equal_windows_gathered_afresh(seed, ws, need):
     rng = np.random.default_rng(seed)
     table = WindowTable(ws)
     local = LocalMap(rng.choice(CODES, size=(3, 3)).astype(np.int8), (1, 1))
+    small = mock.patch.object(window_table, "TABLE_MIN", 0)  # keep rows even on tiny maps
+    small.start()
     for round_ in range(14):
         edits = int(rng.choice([1, 3, 60]))  # few (boxes marked one by one) or many cells
         for _ in range(edits):
@@ -47,6 +49,7 @@ def test_windows_kept_in_place_equal_windows_gathered_afresh(seed, ws, need):
         if round_ == 11:  # another map in the same table
             local = LocalMap(rng.choice(CODES, size=local.shape).astype(np.int8), (2, 2))
         same_windows(table.windows(local, need), candidate_windows(local.grid, ws, need))
+    small.stop()
 
 
 @settings(max_examples=40, deadline=None)
@@ -102,7 +105,7 @@ def test_first_window_pair_by_one_key_is_the_lexicographic_first(seed, n, span):
     rows = np.unique(rng.integers(-span, span, (n, 4)), axis=0)
     rows = rows[rng.permutation(len(rows))]
     cols = [rows[:, k] for k in range(4)]
-    expected = np.lexsort(cols[::-1])[0]
+    expected = min(range(len(rows)), key=lambda k: tuple(rows[k]))
     assert _first_in_order(*cols) == expected
 
 

@@ -304,10 +304,17 @@ def _first_rows(above: np.ndarray, b: LocalMap, ws: int) -> np.ndarray:
     return np.concatenate(keep) if keep else above
 
 
+#: from this many tied pairs on, the first is found by one key (else by a lexsort)
+KEY_MIN = 64
+
+
 def _first_in_order(a_rows, a_cols, b_rows, b_cols) -> int:
     """Index of the first of distinct window pairs in SPEC's tie order (A's window
-    row-major, then B's): one combined integer key and an argmin, O(n) where a lexsort
-    of four keys costs O(n log n) (a pair's tied list can hold thousands of rows)."""
+    row-major, then B's). A long list (a pair's tied list can hold thousands of rows)
+    by one combined integer key and an argmin, O(n) where a lexsort of four keys costs
+    O(n log n); a short one by the lexsort (one numpy call instead of a dozen)."""
+    if len(a_rows) < KEY_MIN:
+        return int(np.lexsort((b_cols, b_rows, a_cols, a_rows))[0])
     keys = []
     for values in (a_rows, a_cols, b_rows, b_cols):
         low = values.min()

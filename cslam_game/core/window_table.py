@@ -18,7 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .local_map import WALL, LocalMap
-from .matching import Windows, box_sums, pack_bits, window_offsets
+from .matching import Windows, box_sums, candidate_windows, pack_bits, window_offsets
+
+#: below this many window positions a map's windows are gathered afresh each version:
+#: fewer numpy calls than keeping rows in place (measured crossover: 24x24-32x32 maps)
+TABLE_MIN = 600
 
 
 @dataclass
@@ -36,11 +40,12 @@ class WindowTable:
 
     def windows(self, local: LocalMap, need: int) -> Windows:
         """``candidate_windows(local.grid, ws, need)``, from the rows brought up to date."""
-        self._sync(local)
         ws = self.ws
         h, w = local.grid.shape
-        if min(h, w) < ws:
-            return _no_windows(ws, need)
+        if min(h, w) < ws or (h - ws + 1) * (w - ws + 1) < TABLE_MIN:
+            self.uid = -1  # small: gathering afresh costs less (all rows anew once large)
+            return candidate_windows(local.grid, ws, need)
+        self._sync(local)
         index = np.flatnonzero(self.informed >= max(need, 1))
         rows, cols = np.divmod(index, w - ws + 1)
         found = Windows(rows, cols, np.take(self.cells, index, axis=0), ws, need)
@@ -50,14 +55,12 @@ class WindowTable:
 
     def _sync(self, local: LocalMap) -> None:
         """Rewrite the rows of windows that changed since the last call (all of them for
-        another map, or when the map changed without logging the cells)."""
+        another map, or when the map changed without logging the cells). The map holds a
+        window (``windows`` gathers small maps' windows afresh)."""
         if (local.uid, local.version) == (self.uid, self.version):
             return
         ws = self.ws
         h, w = local.grid.shape
-        if min(h, w) < ws:
-            self.uid, self.version, self.cursor, self.bounds = local.uid, -1, 0, (0, 0, 0, 0)
-            return
         bounds = local.frame_bounds()
         logged = len(local.log) > self.cursor or bounds != self.bounds
         if local.uid != self.uid or not logged or len(local.log) < self.cursor:
@@ -132,8 +135,3 @@ def touched_windows(local: LocalMap, cursor: int, old_bounds, ws: int) -> np.nda
 def _words(ws: int) -> int:
     """64-bit words of a window's packed wall / landmark bits (``pack_bits``)."""
     return -(-2 * ws * ws // 64)
-
-
-def _no_windows(ws: int, need: int) -> Windows:
-    none = np.zeros(0, np.intp)
-    return Windows(none, none, np.zeros((0, ws * ws), np.int8), ws, need)
