@@ -63,7 +63,10 @@ def test_incremental_matcher_on_windows_kept_in_place_tracks_the_reference(seed,
     def windows(local):
         return tables.setdefault(local.uid, WindowTable(ws)).windows(local, need)
 
-    with mock.patch.multiple(pair_matching, INCREMENTAL_MIN=0):
+    with (
+        mock.patch.multiple(pair_matching, INCREMENTAL_MIN=0),
+        mock.patch.object(window_table, "TABLE_MIN", 0),  # keep rows even on tiny maps
+    ):
         edit_and_match(PairMatcher(ws, need), rng, ws, need, 12, (ws + 1, ws + 2), windows=windows)
 
 

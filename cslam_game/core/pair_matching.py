@@ -14,7 +14,7 @@ it made, so it stays exact.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -106,10 +106,9 @@ class PairMatcher:
         bounds = a.frame_bounds(), b.frame_bounds()
         if floors is _SAME:  # no kept pair changed and none was added: last step's verdict
             best = seen.best
-            self._checked = replace(
-                seen, cursor_a=len(a.log), cursor_b=len(b.log), bounds_a=bounds[0],
-                bounds_b=bounds[1],
-            )  # fmt: skip
+            self._checked = _Checked(
+                a.uid, b.uid, len(a.log), len(b.log), *bounds, seen.above, seen.floors, best
+            )
         else:
             best = _best_rows(above, b, stack, self.ws)
             if self.keeps(wa, stack.windows) and floors is not False:
@@ -453,7 +452,9 @@ def changes_since(
     cached = windows._onehot.get(key)
     if cached is not None:
         return cached
-    touched = touched_windows(local, cursor, old_bounds, ws)
+    touched = windows._onehot.get(("touched", cursor, old_bounds))  # (``WindowTable``)
+    if touched is None:
+        touched = touched_windows(local, cursor, old_bounds, ws)
     dirty = touched[windows.rows, windows.cols]
     got = windows._onehot[key] = Changes(dirty, np.flatnonzero(dirty), touched)
     return got

@@ -37,6 +37,9 @@ class WindowTable:
     cells: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), np.int8))
     bits: np.ndarray = field(default_factory=lambda: np.zeros((0, 1), np.uint64))
     informed: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))
+    #: (log cursor, extent) of the version before the last and ``touched_windows`` since
+    #: then, or None (the last rows were all read anew)
+    moved: tuple | None = None
 
     def windows(self, local: LocalMap, need: int) -> Windows:
         """``candidate_windows(local.grid, ws, need)``, from the rows brought up to date."""
@@ -51,6 +54,9 @@ class WindowTable:
         found = Windows(rows, cols, np.take(self.cells, index, axis=0), ws, need)
         found._onehot["bits"] = np.take(self.bits, index, axis=0)
         found._onehot["informed"] = np.take(self.informed, index)
+        if self.moved is not None:  # what a matcher last here one version ago asks again
+            cursor, bounds, stale = self.moved
+            found._onehot[("touched", cursor, bounds)] = stale
         return found
 
     def _sync(self, local: LocalMap) -> None:
@@ -63,11 +69,13 @@ class WindowTable:
         h, w = local.grid.shape
         bounds = local.frame_bounds()
         logged = len(local.log) > self.cursor or bounds != self.bounds
+        self.moved = None
         if local.uid != self.uid or not logged or len(local.log) < self.cursor:
             self._grow(h, w, 0, 0, 0, 0)  # another map, or unlogged writes: every row anew
             stale = np.ones((h - ws + 1, w - ws + 1), bool)
         else:
             stale = self._moved(local, bounds)
+            self.moved = (self.cursor, self.bounds, stale)
         index = np.flatnonzero(stale)
         if len(index):
             rows, cols = np.divmod(index, w - ws + 1)
