@@ -73,17 +73,16 @@ def choose(
     if len(pairs) == 0:
         return Verdict(None)
     whole: list = []  # (clean agreement per translation, its two best), when first needed
-    refused, first = 0, None
+    first = None
     need = max(min_overlap * ws * ws, 1)
-    for row in candidates(pairs):
-        offset = (int(row[0] - row[2]), int(row[1] - row[3]))
-        window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
-        if conflicting is not None and offset in conflicting:
-            agree = -1
-        else:
-            agree = clean_agreement(a, b, offset)
-            if agree < 0 and conflicting is not None:
-                conflicting.add(offset)
+    ranked = candidates(pairs)
+    for k in _unsettled(ranked, conflicting):
+        row = ranked[k].tolist()
+        offset = (row[0] - row[2], row[1] - row[3])
+        window_a, window_b = (row[0], row[1]), (row[2], row[3])
+        agree = clean_agreement(a, b, offset)
+        if agree < 0 and conflicting is not None:
+            conflicting.add(offset)
         reason = "conflict" if agree < 0 else "thin" if agree < need else "ambiguous"
         if reason == "ambiguous":
             if not whole:
@@ -96,11 +95,29 @@ def choose(
             if rival < AMBIGUITY * agree and rivals is not None:
                 rival = max(rival, rivals())
             if rival < AMBIGUITY * agree:
-                return Verdict(offset, int(row[4]), window_a, window_b, refused, first)
-        if first is None:
-            first = (offset, int(row[4]), window_a, window_b, reason)
-        refused += 1
-    return Verdict(None, refused=refused, first_refused=first)
+                first = _first_refused(ranked, first, k)
+                return Verdict(offset, row[4], window_a, window_b, k, first)
+        if k == 0:
+            first = (offset, row[4], window_a, window_b, reason)
+    return Verdict(None, refused=len(ranked), first_refused=_first_refused(ranked, first, 1))
+
+
+def _unsettled(ranked: np.ndarray, conflicting: set | None) -> list[int] | range:
+    """Indices of the candidates not already known to conflict (those are refused as
+    "conflict" without a look: a guarded swarm refuses thousands a step)."""
+    if not conflicting:
+        return range(len(ranked))
+    shifts = zip((ranked[:, 0] - ranked[:, 2]).tolist(), (ranked[:, 1] - ranked[:, 3]).tolist())
+    return [k for k, shift in enumerate(shifts) if shift not in conflicting]
+
+
+def _first_refused(ranked: np.ndarray, first: tuple | None, k: int) -> tuple | None:
+    """``Verdict.first_refused`` once candidate ``k`` is accepted (or all are refused, k
+    > 0): the best candidate's, a known conflict when the loop skipped it."""
+    if first is not None or k == 0:
+        return first
+    row = ranked[0].tolist()
+    return ((row[0] - row[2], row[1] - row[3]), row[4], (row[0], row[1]), (row[2], row[3]), "conflict")
 
 
 def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:

@@ -32,6 +32,12 @@ def compiled(name: str):
     return _compiled[name]
 
 
+def loaded(name: str) -> bool:
+    """Has this process already compiled (or loaded) kernel ``name``? Then a call costs
+    microseconds, and even small work is worth handing to it."""
+    return _compiled.get(name) is not None
+
+
 def _bfs_to_yellow(blocked, width, starts, yellow):
     """Per start (padded flat index; -1: none), BFS over cells not ``blocked``
     (neighbours N, E, S, W, FIFO) and, per yellow cell (padded flat indices), the path

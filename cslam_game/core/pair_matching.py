@@ -458,13 +458,51 @@ def pairs_reaching(a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, need: int
     return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
+#: up to this many rows ``best_per_translation`` sorts Python lists
+FEW_PAIRS = 48
+
+
 def best_per_translation(pairs: np.ndarray) -> np.ndarray:
     """Of rows (A frame row, col, B frame row, col, agreeing), each translation's first
-    best: most agreeing, then A's window row-major (B's then follows from the offset)."""
-    order = np.lexsort((pairs[:, 3], pairs[:, 2], pairs[:, 1], pairs[:, 0], -pairs[:, 4]))
+    best: most agreeing, then A's window row-major (B's then follows from the offset).
+
+    The guard asks for this on every proposal, so the five sort keys are packed into
+    one integer (and the translation into another) where they fit in 63 bits: two
+    1-D sorts instead of a five-key ``lexsort`` and a row-wise ``np.unique``.
+    """
+    if len(pairs) <= FEW_PAIRS:  # numpy's per-call cost would dominate: sort Python rows
+        rows = sorted(pairs.tolist(), key=lambda r: (-r[4], r[0], r[1], r[2], r[3]))
+        firsts, seen = [], set()
+        for row in rows:
+            shift = (row[0] - row[2], row[1] - row[3])
+            if shift not in seen:
+                seen.add(shift)
+                firsts.append(row)
+        return np.array(firsts, dtype=pairs.dtype).reshape(-1, pairs.shape[1])
+    keys = (-pairs[:, 4], pairs[:, 0], pairs[:, 1], pairs[:, 2], pairs[:, 3])
+    rank = _packed(keys)
+    order = np.lexsort(keys[::-1]) if rank is None else np.argsort(rank, kind="stable")
     ranked = pairs[order]
-    _, first = np.unique(ranked[:, 0:2] - ranked[:, 2:4], axis=0, return_index=True)
+    shift = _packed((ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]))
+    if shift is None:
+        _, first = np.unique(ranked[:, 0:2] - ranked[:, 2:4], axis=0, return_index=True)
+    else:
+        _, first = np.unique(shift, return_index=True)
     return ranked[np.sort(first)]
+
+
+def _packed(columns: tuple[np.ndarray, ...]) -> np.ndarray | None:
+    """One int64 per row ordering as the columns do lexicographically (first column
+    first), or None when their spans do not fit in 63 bits."""
+    key, span = np.zeros(len(columns[0]), np.int64), 1
+    for column in columns:
+        low = int(column.min())
+        width = int(column.max()) - low + 1
+        span *= width
+        if span >= 1 << 62:
+            return None
+        key = key * width + (column - low)
+    return key
 
 
 def _unchanged(above, a: LocalMap, b: LocalMap, ca: Changes, cb: Changes) -> np.ndarray:

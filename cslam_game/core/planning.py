@@ -165,9 +165,18 @@ def yellow_distances(
     return search_yellow(local, positions)
 
 
-#: searches smaller than this (map cells x robots) stay in Python: the compiled one pays
-#: numba's import and first call (~0.5 s a process) only where it saves more
+#: searches smaller than this (map cells x robots) stay in Python until the process has
+#: the compiled one loaded: that pays numba's import and first call (~0.5 s a process)
+#: only where it saves more; once paid, every search takes it (~30x faster)
 KERNEL_MIN = 50_000
+
+
+def expect_searches(cells: int, robots: int) -> None:
+    """A run of ``robots`` robots on ``cells`` free cells is about to search: load the
+    compiled search now if the run is large enough (``KERNEL_MIN``) to pay its import
+    back, so its small early searches take it too."""
+    if cells * robots >= KERNEL_MIN:
+        kernels.compiled("bfs_to_yellow")
 
 
 def search_yellow(
@@ -177,10 +186,10 @@ def search_yellow(
     breadth-first search over known free cells (neighbours N, E, S, W).
 
     The compiled search (``kernels._bfs_to_yellow``, with numba) when available and
-    the search is large (``KERNEL_MIN``), else the plain-Python one
-    (``search_yellow_py``); the tests check them equal.
+    the search is large (``KERNEL_MIN``) or the kernel already loaded, else the
+    plain-Python one (``search_yellow_py``); the tests check them equal.
     """
-    if local.grid.size * len(positions) < KERNEL_MIN:
+    if local.grid.size * len(positions) < KERNEL_MIN and not kernels.loaded("bfs_to_yellow"):
         return search_yellow_py(local, positions)
     bfs = kernels.compiled("bfs_to_yellow")
     if bfs is None:

@@ -22,14 +22,14 @@ from .comm import Radio
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_frames, members_of
-from .guard import best_clean, choose
+from .guard import Verdict, best_clean, choose
 from .landmarks import table
 from .local_map import LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
 from .pair_matching import pairs_reaching
-from .planning import Route, plan_thesis_target
+from .planning import Route, expect_searches, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turn_windows
 from .sensing import sense
@@ -117,6 +117,8 @@ class Simulation:
         self._window_cache: dict[int, tuple[int, Windows]] = {}
         self._pair_matchers: dict[tuple[int, int], TurnMatcher] = {}
         self._setup_headings_and_radio()
+        if config.strategy != "thesis":
+            expect_searches(free, len(self.robots))
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
@@ -251,6 +253,11 @@ class Simulation:
         self._refused: dict[tuple, int] = {}
         #: the same for the merge guard: per (map uids, turn), the offsets that conflicted
         self._guard_conflicts: dict[tuple, tuple[int, set]] = {}
+        #: the guard's last verdict per (map uids, turn), with both maps' versions: a pass
+        #: after a merge proposes again every pair whose maps did not change
+        self._verdicts: dict[tuple, tuple[tuple[int, int], Verdict]] = {}
+        #: per (map uids, turn of B): the best conflict-free agreement, with the versions
+        self._best_cleans: dict[tuple, tuple[tuple[int, int], int]] = {}
 
     # -- matching and merging ----------------------------------------------------
 
@@ -278,9 +285,10 @@ class Simulation:
             for uid in [u for u in self._window_cache if u not in maps]:
                 del self._window_cache[uid]
             self._turn_cache.keep_only(maps)
-        if len(self._guard_conflicts) > 2 * len(self.turns) * len(maps) ** 2:
-            for key in [k for k in self._guard_conflicts if not {k[0], k[1]} <= maps]:
-                del self._guard_conflicts[key]
+        for cache in (self._guard_conflicts, self._verdicts, self._best_cleans):
+            if len(cache) > 2 * len(self.turns) * len(maps) ** 2:
+                for key in [k for k in cache if not {k[0], k[1]} <= maps]:
+                    del cache[key]
 
     def _proposal(
         self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None, turn: int = 0
@@ -299,6 +307,10 @@ class Simulation:
                 _frame_of(ga.map, match.a_window),
                 _frame_of(b_map, match.b_window),
             )
+        stamp = (ga.map.version, gb.map.version)
+        seen = self._verdicts.get((ga.map.uid, gb.map.uid, turn))
+        if seen is not None and seen[0] == stamp:  # neither map changed: the same verdict
+            return self._guard_verdict(ga, gb, b_map, turn, seen[1])
         if len(self.turns) == 1:
             windows = (self._windows(ga.map), self._windows(gb.map))
             pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
@@ -315,6 +327,11 @@ class Simulation:
         verdict = choose(
             ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1]
         )
+        self._verdicts[(ga.map.uid, gb.map.uid, turn)] = (stamp, verdict)
+        return self._guard_verdict(ga, gb, b_map, turn, verdict)
+
+    def _guard_verdict(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, verdict: Verdict):
+        """Count and record the guard's verdict; the proposal it accepts, or None."""
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.first_refused is not None:
             offset, agree, window_a, window_b, reason = verdict.first_refused
@@ -329,15 +346,19 @@ class Simulation:
         headings): asked for lazily, computed once."""
         if len(self.turns) == 1:
             return None
-        found: list[int] = []
-
         def best() -> int:
-            if not found:
-                turned = self._turn_cache.turned
-                found.append(max(best_clean(a, turned(b, k)) for k in self.turns if k != turn))
-            return found[0]
+            return max(self._best_clean(a, b, k) for k in self.turns if k != turn)
 
         return best
+
+    def _best_clean(self, a: LocalMap, b: LocalMap, turn: int) -> int:
+        """``guard.best_clean`` of A against B turned, kept while neither map changes (each
+        of B's turns is the others' rival)."""
+        key, stamp = (a.uid, b.uid, turn), (a.version, b.version)
+        seen = self._best_cleans.get(key)
+        if seen is None or seen[0] != stamp:
+            seen = self._best_cleans[key] = (stamp, best_clean(a, self._turn_cache.turned(b, turn)))
+        return seen[1]
 
     def unmerged_pairs(self) -> list[tuple[Group, Group]]:
         gs = self.groups
