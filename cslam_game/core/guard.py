@@ -117,7 +117,13 @@ def _first_refused(ranked: np.ndarray, first: tuple | None, k: int) -> tuple | N
     if first is not None or k == 0:
         return first
     row = ranked[0].tolist()
-    return ((row[0] - row[2], row[1] - row[3]), row[4], (row[0], row[1]), (row[2], row[3]), "conflict")
+    return (
+        (row[0] - row[2], row[1] - row[3]),
+        row[4],
+        (row[0], row[1]),
+        (row[2], row[3]),
+        "conflict",
+    )
 
 
 def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:

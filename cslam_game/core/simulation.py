@@ -346,6 +346,7 @@ class Simulation:
         headings): asked for lazily, computed once."""
         if len(self.turns) == 1:
             return None
+
         def best() -> int:
             return max(self._best_clean(a, b, k) for k in self.turns if k != turn)
 
