@@ -46,10 +46,30 @@ def configurations(quick: bool) -> list[dict]:
         out.append(dict(map="maze61", robots=6, seed=seed, comm_range=10, comm_loss=0.2))
         out.append(dict(map="rooms2", robots=8, seed=seed, ws=8, ap=28, headings="random"))
         out.append(dict(map="map3", robots=5, seed=seed, ws=2, ap=0, headings="random"))
+        # the guard's own paths: coordinated, random headings (rivals), low AP (capped)
+        out.append(
+            dict(map="rooms1", robots=6, seed=seed, strategy="coordinated", merge_guard=True)
+        )
+        out.append(dict(map="maze61", robots=6, seed=seed, headings="random", merge_guard=True))
+        out.append(
+            dict(map="rooms2", robots=5, seed=seed, headings="random", merge_guard=True, ap=60)
+        )
+        out.append(
+            dict(map="maze61", robots=8, seed=seed, ws=8, ap=28, merge_guard=True, max_steps=150)
+        )
     if not quick:
         out.append(dict(map="maze121", robots=5, seed=0))
         out.append(dict(map="maze121", robots=16, seed=0, strategy="coordinated", merge_guard=True))
         out.append(dict(map="maze61", robots=16, seed=0, ws=8, ap=28, headings="random"))
+        for headings in ("north", "random"):  # issue 14's guarded cliff, capped
+            out.append(
+                dict(map="maze121", robots=16, seed=0, ws=8, ap=28, merge_guard=True,
+                     headings=headings, max_steps=120)
+            )  # fmt: skip
+        out.append(
+            dict(map="maze121", robots=100, seed=0, strategy="coordinated", merge_guard=True,
+                 max_steps=60)
+        )  # fmt: skip
     return out
 
 

@@ -102,12 +102,44 @@ def choose(
     return Verdict(None, refused=len(ranked), first_refused=_first_refused(ranked, first, 1))
 
 
+class Offsets(set):
+    """A set of offsets that also tests many at once (``holds``): a guarded swarm at low
+    AP checks thousands of candidates a step against thousands of known conflicts."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._keys = np.zeros(0, np.int64)  # sorted keys of the offsets added before
+        self._new: list[tuple[int, int]] = []
+
+    def add(self, offset: tuple[int, int]) -> None:
+        if offset not in self:
+            super().add(offset)
+            self._new.append(offset)
+
+    def holds(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Per (row, col) offset: is it in the set?"""
+        if self._new:
+            new = np.array(self._new, np.int64).reshape(-1, 2)
+            self._keys = np.sort(np.concatenate([self._keys, _key(new[:, 0], new[:, 1])]))
+            self._new = []
+        keys = _key(rows, cols)
+        at = np.minimum(np.searchsorted(self._keys, keys), max(len(self._keys) - 1, 0))
+        return self._keys[at] == keys if len(self._keys) else np.zeros(len(keys), bool)
+
+
+def _key(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    return rows.astype(np.int64) * (1 << 32) + cols
+
+
 def _unsettled(ranked: np.ndarray, conflicting: set | None) -> list[int] | range:
     """Indices of the candidates not already known to conflict (those are refused as
     "conflict" without a look: a guarded swarm refuses thousands a step)."""
     if not conflicting:
         return range(len(ranked))
-    shifts = zip((ranked[:, 0] - ranked[:, 2]).tolist(), (ranked[:, 1] - ranked[:, 3]).tolist())
+    rows, cols = ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]
+    if isinstance(conflicting, Offsets):
+        return np.flatnonzero(~conflicting.holds(rows, cols)).tolist()
+    shifts = zip(rows.tolist(), cols.tolist())
     return [k for k, shift in enumerate(shifts) if shift not in conflicting]
 
 

@@ -14,6 +14,7 @@ it made, so it stays exact.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +61,25 @@ class _Checked:
     floors: np.ndarray | None
 
 
+@dataclass(frozen=True)
+class _Bests:
+    """Both maps at the guard's last listing, and each translation's first best window
+    pair reaching AP then (rows of ``best_per_translation``).
+
+    Exact while no score falls: scores and candidate windows only grow as maps gain
+    knowledge, and a map whose cell a robot's sensing overwrote is replaced by the
+    guard's repair (a new uid), so a kept best is either unchanged or listed again.
+    """
+
+    uid_a: int
+    uid_b: int
+    cursor_a: int
+    cursor_b: int
+    bounds_a: tuple[int, int, int, int]
+    bounds_b: tuple[int, int, int, int]
+    best: np.ndarray
+
+
 class PairMatcher:
     """Exact AP-thresholded matching of one pair of maps, incremental across steps.
 
@@ -73,6 +93,7 @@ class PairMatcher:
         #: merge guard reads them all), else each turn's top-scoring pairs only (``TOPS``)
         self.cap = None if every else "tops"
         self._checked: _Checked | None = None
+        self._bests: _Bests | None = None
 
     def keeps(self, wa: Windows, wb: Windows) -> bool:
         """Is this pair large enough to keep its window pairs across steps?"""
@@ -117,13 +138,24 @@ class PairMatcher:
         """The window pairs reaching AP the merge guard needs, as (A frame row, col, B
         frame row, col, agreeing): every pair, or at least each translation's best
         (``pairs_reaching``), which is all the guard's ``candidates`` reads.
+
+        Each translation's best is kept between calls (``_Bests``) and updated from the
+        pairs with a changed window only: listing every pair afresh is the cost of a
+        low AP, where the kept list above holds only the tops.
         """
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             current = (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log))
             if current and seen.floors is None:  # every pair reaching AP
                 return seen.above[:, [0, 1, 2, 3, 5]]
-        return pairs_reaching(a, b, wa, wb, self.need)
+        kept = self._bests
+        if kept is not None and (kept.uid_a, kept.uid_b) == (a.uid, b.uid):
+            best = _bests_since(kept, a, b, wa, wb, self.ws, self.need)
+        else:
+            best = best_per_translation(pairs_reaching(a, b, wa, wb, self.need))
+        bounds = a.frame_bounds(), b.frame_bounds()
+        self._bests = _Bests(a.uid, b.uid, len(a.log), len(b.log), *bounds, best)
+        return best
 
     def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None):
         """(window pairs, floors): per turn, every pair reaching AP now, or at least all
@@ -445,17 +477,50 @@ def pairs_reaching(a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, need: int
     agreeing, then row-major A window: ``guard.candidates``'s order), so memory stays
     bounded by the number of translations however many pairs reach ``need``.
     """
-    parts, size, limit = [], 0, 2 * MAX_KEPT
-    for i, j, agree in pair_blocks(wa, None, wb, None, Need(max(need, 1))):
-        parts.append(_frames(_columns(i, j, agree), wa, wb, a, b))
-        size += len(i)
+    blocks = pair_blocks(wa, None, wb, None, Need(max(need, 1)))
+    return _thinned(_frames(_columns(i, j, agree), wa, wb, a, b) for i, j, agree in blocks)
+
+
+def _thinned(parts) -> np.ndarray:
+    """Rows as ``pairs_reaching`` gives them, streamed: cut to each translation's best
+    whenever they pass twice ``MAX_KEPT`` (or twice the last cut)."""
+    kept, size, limit = [], 0, 2 * MAX_KEPT
+    for part in parts:
+        kept.append(part)
+        size += len(part)
         if size > limit:
-            parts = [best_per_translation(np.concatenate(parts))]
-            size = len(parts[0])
+            kept = [best_per_translation(np.concatenate(kept))]
+            size = len(kept[0])
             limit = 2 * max(MAX_KEPT, size)
-    if not parts:
+    if not kept:
         return np.zeros((0, 5), np.intp)
-    return parts[0] if len(parts) == 1 else np.concatenate(parts)
+    return kept[0] if len(kept) == 1 else np.concatenate(kept)
+
+
+def _bests_since(
+    kept: _Bests, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, ws: int, need: int
+) -> np.ndarray:
+    """Each translation's best now: the kept bests, and every pair with a window changed
+    since (scored afresh: A's changed windows against all of B's, B's changed ones
+    against A's unchanged), reaching ``need`` (see ``_Bests`` for why it is exact)."""
+    ca = changes_since(a, kept.cursor_a, kept.bounds_a, wa, ws)
+    cb = changes_since(b, kept.cursor_b, kept.bounds_b, wb, ws)
+    if not len(ca.index) and not len(cb.index):
+        return kept.best
+
+    def changed():
+        yield kept.best
+        if len(ca.index):
+            for i, j, agree in pair_blocks(wa, ca.index, wb, None, Need(max(need, 1))):
+                yield _frames(_columns(ca.index[i], j, agree), wa, wb, a, b)
+        if len(cb.index):
+            for i, j, agree in pair_blocks(wb, cb.index, wa, None, Need(max(need, 1))):
+                if len(ca.index):
+                    clean = ~ca.dirty[j]
+                    i, j, agree = i[clean], j[clean], agree[clean]
+                yield _frames(_columns(j, cb.index[i], agree), wa, wb, a, b)
+
+    return best_per_translation(_thinned(changed()))
 
 
 #: up to this many rows ``best_per_translation`` sorts Python lists
@@ -470,6 +535,20 @@ def best_per_translation(pairs: np.ndarray) -> np.ndarray:
     one integer (and the translation into another) where they fit in 63 bits: two
     1-D sorts instead of a five-key ``lexsort`` and a row-wise ``np.unique``.
     """
+    if _RANKED.get(id(pairs)) is pairs:  # the guard ranks what ``pairs_above`` ranked
+        return pairs
+    ranked = _ranked(pairs)
+    ranked.flags.writeable = False  # (so it stays what was ranked)
+    _RANKED[id(ranked)] = ranked
+    return ranked
+
+
+#: the lists ``best_per_translation`` returned and still alive (an entry leaves with its
+#: list, so an id is never mistaken for a later list's)
+_RANKED: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
+
+
+def _ranked(pairs: np.ndarray) -> np.ndarray:
     if len(pairs) <= FEW_PAIRS:  # numpy's per-call cost would dominate: sort Python rows
         rows = sorted(pairs.tolist(), key=lambda r: (-r[4], r[0], r[1], r[2], r[3]))
         firsts, seen = [], set()

@@ -22,7 +22,7 @@ from .comm import Radio
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_frames, members_of
-from .guard import Verdict, best_clean, choose
+from .guard import Offsets, Verdict, best_clean, choose
 from .landmarks import table
 from .local_map import LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
@@ -322,7 +322,7 @@ class Simulation:
         if known is None or known[0] != self.inconsistencies:  # see _setup_headings_and_radio
             known = self._guard_conflicts[(ga.map.uid, gb.map.uid, turn)] = (
                 self.inconsistencies,
-                set(),
+                Offsets(),
             )
         verdict = choose(
             ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1]
