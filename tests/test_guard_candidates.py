@@ -19,7 +19,13 @@ from cslam_game import SimConfig, Simulation
 from cslam_game.core import guard, pair_matching
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.matching import candidate_windows
-from cslam_game.core.pair_matching import PairMatcher, best_per_translation, pairs_reaching
+from cslam_game.core.pair_matching import (
+    PairMatcher,
+    TranslationBests,
+    best_per_translation,
+    pairs_reaching,
+)
+from cslam_game.core.rotation import TurnCache, turn_windows
 
 
 def naive_best_per_translation(pairs: np.ndarray) -> list[list[int]]:
@@ -178,6 +184,24 @@ def grow_and_compare(rng: np.random.Generator) -> None:
             matcher.match(a, b, wa, wb)
         got = guard.candidates(matcher.pairs_above(a, b, wa, wb))
         fresh = naive_best_per_translation(pairs_reaching(a, b, wa, wb, need))
+        assert got.tolist() == fresh
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 3))
+def test_kept_translation_bests_of_a_turned_map_equal_a_fresh_listing(seed, turn):
+    """Random headings: B's windows turned, its changes read from the unturned map."""
+    rng = np.random.default_rng(seed)
+    a, b = related_maps(rng)
+    ws, need = 2, int(rng.integers(1, 3))
+    bests, turns = TranslationBests(ws, need), TurnCache("thesis")
+    for _ in range(6):
+        grow(rng, a, int(rng.integers(0, 6)))
+        grow(rng, b, int(rng.integers(0, 6)))
+        wa, base = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
+        turned, wb = turns.turned(b, turn), turn_windows(base, b.shape, "thesis", turn)
+        got = guard.candidates(bests.pairs(a, turned, wa, wb, b, base, turn))
+        fresh = naive_best_per_translation(pairs_reaching(a, turned, wa, wb, need))
         assert got.tolist() == fresh
 
 

@@ -93,7 +93,7 @@ class PairMatcher:
         #: merge guard reads them all), else each turn's top-scoring pairs only (``TOPS``)
         self.cap = None if every else "tops"
         self._checked: _Checked | None = None
-        self._bests: _Bests | None = None
+        self._bests = TranslationBests(ws, need)
 
     def keeps(self, wa: Windows, wb: Windows) -> bool:
         """Is this pair large enough to keep its window pairs across steps?"""
@@ -148,14 +148,7 @@ class PairMatcher:
             current = (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log))
             if current and seen.floors is None:  # every pair reaching AP
                 return seen.above[:, [0, 1, 2, 3, 5]]
-        kept = self._bests
-        if kept is not None and (kept.uid_a, kept.uid_b) == (a.uid, b.uid):
-            best = _bests_since(kept, a, b, wa, wb, self.ws, self.need)
-        else:
-            best = best_per_translation(pairs_reaching(a, b, wa, wb, self.need))
-        bounds = a.frame_bounds(), b.frame_bounds()
-        self._bests = _Bests(a.uid, b.uid, len(a.log), len(b.log), *bounds, best)
-        return best
+        return self._bests.pairs(a, b, wa, wb)
 
     def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None):
         """(window pairs, floors): per turn, every pair reaching AP now, or at least all
@@ -497,30 +490,73 @@ def _thinned(parts) -> np.ndarray:
     return kept[0] if len(kept) == 1 else np.concatenate(kept)
 
 
-def _bests_since(
-    kept: _Bests, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, ws: int, need: int
-) -> np.ndarray:
-    """Each translation's best now: the kept bests, and every pair with a window changed
-    since (scored afresh: A's changed windows against all of B's, B's changed ones
-    against A's unchanged), reaching ``need`` (see ``_Bests`` for why it is exact)."""
-    ca = changes_since(a, kept.cursor_a, kept.bounds_a, wa, ws)
-    cb = changes_since(b, kept.cursor_b, kept.bounds_b, wb, ws)
-    if not len(ca.index) and not len(cb.index):
-        return kept.best
+class TranslationBests:
+    """The merge guard's candidates for one pair of maps (B turned or not), kept between
+    proposals: each translation's best window pair reaching AP, updated from the pairs
+    with a window changed since (listing every pair afresh is the cost of a low AP)."""
 
-    def changed():
-        yield kept.best
-        if len(ca.index):
-            for i, j, agree in pair_blocks(wa, ca.index, wb, None, Need(max(need, 1))):
-                yield _frames(_columns(ca.index[i], j, agree), wa, wb, a, b)
-        if len(cb.index):
-            for i, j, agree in pair_blocks(wb, cb.index, wa, None, Need(max(need, 1))):
-                if len(ca.index):
-                    clean = ~ca.dirty[j]
-                    i, j, agree = i[clean], j[clean], agree[clean]
-                yield _frames(_columns(j, cb.index[i], agree), wa, wb, a, b)
+    def __init__(self, ws: int, need: int):
+        self.ws, self.need = ws, need
+        self._kept: _Bests | None = None
 
-    return best_per_translation(_thinned(changed()))
+    def pairs(
+        self,
+        a: LocalMap,
+        b: LocalMap,
+        wa: Windows,
+        wb: Windows,
+        base: LocalMap | None = None,
+        base_windows: Windows | None = None,
+        turn: int = 0,
+    ) -> np.ndarray:
+        """Rows of ``best_per_translation`` for A against ``b`` (windows ``wa``, ``wb``).
+        ``b`` may be ``base`` turned ``turn`` times (``base_windows`` its windows): its
+        changes are then read from the unturned map's log."""
+        base, base_windows = (b, wb) if base is None else (base, base_windows)
+        kept = self._kept
+        if kept is not None and (kept.uid_a, kept.uid_b) == (a.uid, base.uid):
+            best = self._since(kept, a, b, wa, wb, base, base_windows, turn)
+        else:
+            best = best_per_translation(pairs_reaching(a, b, wa, wb, self.need))
+        bounds = a.frame_bounds(), base.frame_bounds()
+        kept_rows = best.astype(np.int32)  # half the memory: up to one row per translation
+        self._kept = _Bests(a.uid, base.uid, len(a.log), len(base.log), *bounds, kept_rows)
+        return best
+
+    def _since(self, kept: _Bests, a, b, wa, wb, base, base_windows, turn) -> np.ndarray:
+        """The kept bests, and every pair with a window changed since (scored afresh: A's
+        changed windows against all of B's, B's changed ones against A's unchanged),
+        reaching ``need`` (see ``_Bests`` for why that is exact)."""
+        ws, need = self.ws, Need(max(self.need, 1))
+        ca = changes_since(a, kept.cursor_a, kept.bounds_a, wa, ws)
+        cb = changes_since(base, kept.cursor_b, kept.bounds_b, base_windows, ws)
+        dirty_b = _turned_flags(cb.dirty, base_windows, base.shape, turn)
+        index_b = np.flatnonzero(dirty_b)
+        if not len(ca.index) and not len(index_b):
+            return kept.best
+
+        def changed():
+            yield kept.best
+            if len(ca.index):
+                for i, j, agree in pair_blocks(wa, ca.index, wb, None, need):
+                    yield _frames(_columns(ca.index[i], j, agree), wa, wb, a, b)
+            if len(index_b):
+                for i, j, agree in pair_blocks(wb, index_b, wa, None, need):
+                    if len(ca.index):
+                        clean = ~ca.dirty[j]
+                        i, j, agree = i[clean], j[clean], agree[clean]
+                    yield _frames(_columns(j, index_b[i], agree), wa, wb, a, b)
+
+        return best_per_translation(_thinned(changed()))
+
+
+def _turned_flags(flags: np.ndarray, windows: Windows, shape, turn: int) -> np.ndarray:
+    """Per-window flags of a map's windows, in the order of its windows turned ``turn``
+    times (``rotation.turn_windows`` sorts them row-major in the turned grid)."""
+    if turn % 4 == 0 or len(flags) == 0:
+        return flags
+    rows, cols = turn_corners(windows.rows, windows.cols, shape, windows.ws, turn)
+    return flags[np.lexsort((cols, rows))]
 
 
 #: up to this many rows ``best_per_translation`` sorts Python lists

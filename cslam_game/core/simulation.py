@@ -28,7 +28,7 @@ from .local_map import LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
-from .pair_matching import pairs_reaching
+from .pair_matching import TranslationBests
 from .planning import Route, expect_searches, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turn_windows
@@ -256,6 +256,8 @@ class Simulation:
         #: the guard's last verdict per (map uids, turn), with both maps' versions: a pass
         #: after a merge proposes again every pair whose maps did not change
         self._verdicts: dict[tuple, tuple[tuple[int, int], Verdict]] = {}
+        #: with random headings: the guard's candidates per (group keys, turn of B)
+        self._turned_bests: dict[tuple, TranslationBests] = {}
         #: per (map uids, turn of B): the best conflict-free agreement, with the versions
         self._best_cleans: dict[tuple, tuple[tuple[int, int], int]] = {}
 
@@ -276,6 +278,9 @@ class Simulation:
         """Drop the matchers and cached matches of groups that merged or split away (a
         matcher may hold a long list of window pairs)."""
         live = {g.key for g in self.groups}
+        if len(self._turned_bests) > 3 * len(live) * (len(live) - 1) // 2:
+            for key in [k for k in self._turned_bests if not (k[0] in live and k[1] in live)]:
+                del self._turned_bests[key]
         if len(self._pair_matchers) > len(live) * (len(live) - 1) // 2:
             for cache in (self._pair_matchers, self._match_cache):
                 for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
@@ -314,9 +319,15 @@ class Simulation:
         if len(self.turns) == 1:
             windows = (self._windows(ga.map), self._windows(gb.map))
             pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
-        else:  # B turned: list its pairs afresh; rivals come from all four turns
-            wb = turn_windows(self._windows(gb.map), gb.map.shape, self.config.landmarks, turn)
-            pairs = pairs_reaching(ga.map, b_map, self._windows(ga.map), wb, self.need)
+        else:  # B turned: each turn's candidates kept apart; rivals come from all four turns
+            base = self._windows(gb.map)
+            wb = turn_windows(base, gb.map.shape, self.config.landmarks, turn)
+            bests = self._turned_bests.get((ga.key, gb.key, turn))
+            if bests is None:
+                bests = self._turned_bests[(ga.key, gb.key, turn)] = TranslationBests(
+                    self.config.ws, self.need
+                )
+            pairs = bests.pairs(ga.map, b_map, self._windows(ga.map), wb, gb.map, base, turn)
         rivals = self._rivals(ga.map, gb.map, turn)
         known = self._guard_conflicts.get((ga.map.uid, gb.map.uid, turn))
         if known is None or known[0] != self.inconsistencies:  # see _setup_headings_and_radio
