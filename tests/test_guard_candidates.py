@@ -9,6 +9,7 @@ recomputes everything with loops, on random maps.
 
 from __future__ import annotations
 
+import copy
 from unittest import mock
 
 import numpy as np
@@ -66,6 +67,8 @@ def test_known_offsets_are_tested_like_a_set(offsets):
     probe = np.array(offsets + [(0, 0), (-50, 50)], np.intp).reshape(-1, 2)
     held = known.holds(probe[:, 0], probe[:, 1])
     assert held.tolist() == [tuple(p) in set(offsets[::2]) for p in probe.tolist()]
+    copied = copy.deepcopy(known)  # (a simulation may be copied whole)
+    assert copied == known and copied.holds(probe[:, 0], probe[:, 1]).tolist() == held.tolist()
 
 
 def random_map(rng: np.random.Generator, shape) -> LocalMap:

@@ -106,10 +106,12 @@ class Offsets(set):
     """A set of offsets that also tests many at once (``holds``): a guarded swarm at low
     AP checks thousands of candidates a step against thousands of known conflicts."""
 
-    def __init__(self) -> None:
+    def __init__(self, offsets=()) -> None:
         super().__init__()
         self._keys = np.zeros(0, np.int64)  # sorted keys of the offsets added before
         self._new: list[tuple[int, int]] = []
+        for offset in offsets:
+            self.add(offset)
 
     def add(self, offset: tuple[int, int]) -> None:
         if offset not in self:
