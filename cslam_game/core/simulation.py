@@ -278,7 +278,7 @@ class Simulation:
         """Drop the matchers and cached matches of groups that merged or split away (a
         matcher may hold a long list of window pairs)."""
         live = {g.key for g in self.groups}
-        if len(self._turned_bests) > 3 * len(live) * (len(live) - 1) // 2:
+        if len(self._turned_bests) > len(self.turns) * len(live) * (len(live) - 1) // 2:
             for key in [k for k in self._turned_bests if not (k[0] in live and k[1] in live)]:
                 del self._turned_bests[key]
         if len(self._pair_matchers) > len(live) * (len(live) - 1) // 2:
