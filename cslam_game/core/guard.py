@@ -73,17 +73,16 @@ def choose(
     if len(pairs) == 0:
         return Verdict(None)
     whole: list = []  # (clean agreement per translation, its two best), when first needed
-    refused, first = 0, None
+    first = None
     need = max(min_overlap * ws * ws, 1)
-    for row in candidates(pairs):
-        offset = (int(row[0] - row[2]), int(row[1] - row[3]))
-        window_a, window_b = (int(row[0]), int(row[1])), (int(row[2]), int(row[3]))
-        if conflicting is not None and offset in conflicting:
-            agree = -1
-        else:
-            agree = clean_agreement(a, b, offset)
-            if agree < 0 and conflicting is not None:
-                conflicting.add(offset)
+    ranked = candidates(pairs)
+    for k in _unsettled(ranked, conflicting):
+        row = ranked[k].tolist()
+        offset = (row[0] - row[2], row[1] - row[3])
+        window_a, window_b = (row[0], row[1]), (row[2], row[3])
+        agree = clean_agreement(a, b, offset)
+        if agree < 0 and conflicting is not None:
+            conflicting.add(offset)
         reason = "conflict" if agree < 0 else "thin" if agree < need else "ambiguous"
         if reason == "ambiguous":
             if not whole:
@@ -96,11 +95,69 @@ def choose(
             if rival < AMBIGUITY * agree and rivals is not None:
                 rival = max(rival, rivals())
             if rival < AMBIGUITY * agree:
-                return Verdict(offset, int(row[4]), window_a, window_b, refused, first)
-        if first is None:
-            first = (offset, int(row[4]), window_a, window_b, reason)
-        refused += 1
-    return Verdict(None, refused=refused, first_refused=first)
+                first = _first_refused(ranked, first, k)
+                return Verdict(offset, row[4], window_a, window_b, k, first)
+        if k == 0:
+            first = (offset, row[4], window_a, window_b, reason)
+    return Verdict(None, refused=len(ranked), first_refused=_first_refused(ranked, first, 1))
+
+
+class Offsets(set):
+    """A set of offsets that also tests many at once (``holds``): a guarded swarm at low
+    AP checks thousands of candidates a step against thousands of known conflicts."""
+
+    def __init__(self, offsets=()) -> None:
+        super().__init__()
+        self._keys = np.zeros(0, np.int64)  # sorted keys of the offsets added before
+        self._new: list[tuple[int, int]] = []
+        for offset in offsets:
+            self.add(offset)
+
+    def add(self, offset: tuple[int, int]) -> None:
+        if offset not in self:
+            super().add(offset)
+            self._new.append(offset)
+
+    def holds(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Per (row, col) offset: is it in the set?"""
+        if self._new:
+            new = np.array(self._new, np.int64).reshape(-1, 2)
+            self._keys = np.sort(np.concatenate([self._keys, _key(new[:, 0], new[:, 1])]))
+            self._new = []
+        keys = _key(rows, cols)
+        at = np.minimum(np.searchsorted(self._keys, keys), max(len(self._keys) - 1, 0))
+        return self._keys[at] == keys if len(self._keys) else np.zeros(len(keys), bool)
+
+
+def _key(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    return rows.astype(np.int64) * (1 << 32) + cols
+
+
+def _unsettled(ranked: np.ndarray, conflicting: set | None) -> list[int] | range:
+    """Indices of the candidates not already known to conflict (those are refused as
+    "conflict" without a look: a guarded swarm refuses thousands a step)."""
+    if not conflicting:
+        return range(len(ranked))
+    rows, cols = ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]
+    if isinstance(conflicting, Offsets):
+        return np.flatnonzero(~conflicting.holds(rows, cols)).tolist()
+    shifts = zip(rows.tolist(), cols.tolist())
+    return [k for k, shift in enumerate(shifts) if shift not in conflicting]
+
+
+def _first_refused(ranked: np.ndarray, first: tuple | None, k: int) -> tuple | None:
+    """``Verdict.first_refused`` once candidate ``k`` is accepted (or all are refused, k
+    > 0): the best candidate's, a known conflict when the loop skipped it."""
+    if first is not None or k == 0:
+        return first
+    row = ranked[0].tolist()
+    return (
+        (row[0] - row[2], row[1] - row[3]),
+        row[4],
+        (row[0], row[1]),
+        (row[2], row[3]),
+        "conflict",
+    )
 
 
 def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:

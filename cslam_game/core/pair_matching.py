@@ -14,6 +14,7 @@ it made, so it stays exact.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,6 +64,25 @@ class _Checked:
     best: dict
 
 
+@dataclass(frozen=True)
+class _Bests:
+    """Both maps at the guard's last listing, and each translation's first best window
+    pair reaching AP then (rows of ``best_per_translation``).
+
+    Exact while no score falls: scores and candidate windows only grow as maps gain
+    knowledge, and a map whose cell a robot's sensing overwrote is replaced by the
+    guard's repair (a new uid), so a kept best is either unchanged or listed again.
+    """
+
+    uid_a: int
+    uid_b: int
+    cursor_a: int
+    cursor_b: int
+    bounds_a: tuple[int, int, int, int]
+    bounds_b: tuple[int, int, int, int]
+    best: np.ndarray
+
+
 class PairMatcher:
     """Exact AP-thresholded matching of one pair of maps, incremental across steps.
 
@@ -76,6 +96,7 @@ class PairMatcher:
         #: merge guard reads them all), else each turn's top-scoring pairs only (``TOPS``)
         self.cap = None if every else "tops"
         self._checked: _Checked | None = None
+        self._bests = TranslationBests(ws, need)
 
     def keeps(self, wa: Windows, wb: Windows) -> bool:
         """Is this pair large enough to keep its window pairs across steps?"""
@@ -126,13 +147,17 @@ class PairMatcher:
         """The window pairs reaching AP the merge guard needs, as (A frame row, col, B
         frame row, col, agreeing): every pair, or at least each translation's best
         (``pairs_reaching``), which is all the guard's ``candidates`` reads.
+
+        Each translation's best is kept between calls (``_Bests``) and updated from the
+        pairs with a changed window only: listing every pair afresh is the cost of a
+        low AP, where the kept list above holds only the tops.
         """
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             current = (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log))
             if current and seen.floors is None:  # every pair reaching AP
                 return seen.above[:, [0, 1, 2, 3, 5]]
-        return pairs_reaching(a, b, wa, wb, self.need)
+        return self._bests.pairs(a, b, wa, wb)
 
     def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None):
         """(window pairs, floors): per turn, every pair reaching AP now, or at least all
@@ -481,26 +506,154 @@ def pairs_reaching(a: LocalMap, b: LocalMap, wa: Windows, wb: Windows, need: int
     agreeing, then row-major A window: ``guard.candidates``'s order), so memory stays
     bounded by the number of translations however many pairs reach ``need``.
     """
-    parts, size, limit = [], 0, 2 * MAX_KEPT
-    for i, j, agree in pair_blocks(wa, None, wb, None, Need(max(need, 1))):
-        parts.append(_frames(_columns(i, j, agree), wa, wb, a, b))
-        size += len(i)
+    blocks = pair_blocks(wa, None, wb, None, Need(max(need, 1)))
+    return _thinned(_frames(_columns(i, j, agree), wa, wb, a, b) for i, j, agree in blocks)
+
+
+def _thinned(parts) -> np.ndarray:
+    """Rows as ``pairs_reaching`` gives them, streamed: cut to each translation's best
+    whenever they pass twice ``MAX_KEPT`` (or twice the last cut)."""
+    kept, size, limit = [], 0, 2 * MAX_KEPT
+    for part in parts:
+        kept.append(part)
+        size += len(part)
         if size > limit:
-            parts = [best_per_translation(np.concatenate(parts))]
-            size = len(parts[0])
+            kept = [best_per_translation(np.concatenate(kept))]
+            size = len(kept[0])
             limit = 2 * max(MAX_KEPT, size)
-    if not parts:
+    if not kept:
         return np.zeros((0, 5), np.intp)
-    return parts[0] if len(parts) == 1 else np.concatenate(parts)
+    return kept[0] if len(kept) == 1 else np.concatenate(kept)
+
+
+class TranslationBests:
+    """The merge guard's candidates for one pair of maps (B turned or not), kept between
+    proposals: each translation's best window pair reaching AP, updated from the pairs
+    with a window changed since (listing every pair afresh is the cost of a low AP)."""
+
+    def __init__(self, ws: int, need: int):
+        self.ws, self.need = ws, need
+        self._kept: _Bests | None = None
+
+    def pairs(
+        self,
+        a: LocalMap,
+        b: LocalMap,
+        wa: Windows,
+        wb: Windows,
+        base: LocalMap | None = None,
+        base_windows: Windows | None = None,
+        turn: int = 0,
+    ) -> np.ndarray:
+        """Rows of ``best_per_translation`` for A against ``b`` (windows ``wa``, ``wb``).
+        ``b`` may be ``base`` turned ``turn`` times (``base_windows`` its windows): its
+        changes are then read from the unturned map's log."""
+        base, base_windows = (b, wb) if base is None else (base, base_windows)
+        kept = self._kept
+        if kept is not None and (kept.uid_a, kept.uid_b) == (a.uid, base.uid):
+            best = self._since(kept, a, b, wa, wb, base, base_windows, turn)
+        else:
+            best = best_per_translation(pairs_reaching(a, b, wa, wb, self.need))
+        bounds = a.frame_bounds(), base.frame_bounds()
+        kept_rows = best.astype(np.int32)  # half the memory: up to one row per translation
+        self._kept = _Bests(a.uid, base.uid, len(a.log), len(base.log), *bounds, kept_rows)
+        return best
+
+    def _since(self, kept: _Bests, a, b, wa, wb, base, base_windows, turn) -> np.ndarray:
+        """The kept bests, and every pair with a window changed since (scored afresh: A's
+        changed windows against all of B's, B's changed ones against A's unchanged),
+        reaching ``need`` (see ``_Bests`` for why that is exact)."""
+        ws, need = self.ws, Need(max(self.need, 1))
+        ca = changes_since(a, kept.cursor_a, kept.bounds_a, wa, ws)
+        cb = changes_since(base, kept.cursor_b, kept.bounds_b, base_windows, ws)
+        dirty_b = _turned_flags(cb.dirty, base_windows, base.shape, turn)
+        index_b = np.flatnonzero(dirty_b)
+        if not len(ca.index) and not len(index_b):
+            return kept.best
+
+        def changed():
+            yield kept.best
+            if len(ca.index):
+                for i, j, agree in pair_blocks(wa, ca.index, wb, None, need):
+                    yield _frames(_columns(ca.index[i], j, agree), wa, wb, a, b)
+            if len(index_b):
+                for i, j, agree in pair_blocks(wb, index_b, wa, None, need):
+                    if len(ca.index):
+                        clean = ~ca.dirty[j]
+                        i, j, agree = i[clean], j[clean], agree[clean]
+                    yield _frames(_columns(j, index_b[i], agree), wa, wb, a, b)
+
+        return best_per_translation(_thinned(changed()))
+
+
+def _turned_flags(flags: np.ndarray, windows: Windows, shape, turn: int) -> np.ndarray:
+    """Per-window flags of a map's windows, in the order of its windows turned ``turn``
+    times (``rotation.turn_windows`` sorts them row-major in the turned grid)."""
+    if turn % 4 == 0 or len(flags) == 0:
+        return flags
+    rows, cols = turn_corners(windows.rows, windows.cols, shape, windows.ws, turn)
+    return flags[np.lexsort((cols, rows))]
+
+
+#: up to this many rows ``best_per_translation`` sorts Python lists
+FEW_PAIRS = 48
 
 
 def best_per_translation(pairs: np.ndarray) -> np.ndarray:
     """Of rows (A frame row, col, B frame row, col, agreeing), each translation's first
-    best: most agreeing, then A's window row-major (B's then follows from the offset)."""
-    order = np.lexsort((pairs[:, 3], pairs[:, 2], pairs[:, 1], pairs[:, 0], -pairs[:, 4]))
+    best: most agreeing, then A's window row-major (B's then follows from the offset).
+
+    The guard asks for this on every proposal, so the five sort keys are packed into
+    one integer (and the translation into another) where they fit in 63 bits: two
+    1-D sorts instead of a five-key ``lexsort`` and a row-wise ``np.unique``.
+    """
+    if _RANKED.get(id(pairs)) is pairs:  # the guard ranks what ``pairs_above`` ranked
+        return pairs
+    ranked = _ranked(pairs)
+    ranked.flags.writeable = False  # (so it stays what was ranked)
+    _RANKED[id(ranked)] = ranked
+    return ranked
+
+
+#: the lists ``best_per_translation`` returned and still alive (an entry leaves with its
+#: list, so an id is never mistaken for a later list's)
+_RANKED: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
+
+
+def _ranked(pairs: np.ndarray) -> np.ndarray:
+    if len(pairs) <= FEW_PAIRS:  # numpy's per-call cost would dominate: sort Python rows
+        rows = sorted(pairs.tolist(), key=lambda r: (-r[4], r[0], r[1], r[2], r[3]))
+        firsts, seen = [], set()
+        for row in rows:
+            shift = (row[0] - row[2], row[1] - row[3])
+            if shift not in seen:
+                seen.add(shift)
+                firsts.append(row)
+        return np.array(firsts, dtype=pairs.dtype).reshape(-1, pairs.shape[1])
+    keys = (-pairs[:, 4], pairs[:, 0], pairs[:, 1], pairs[:, 2], pairs[:, 3])
+    rank = _packed(keys)
+    order = np.lexsort(keys[::-1]) if rank is None else np.argsort(rank, kind="stable")
     ranked = pairs[order]
-    _, first = np.unique(ranked[:, 0:2] - ranked[:, 2:4], axis=0, return_index=True)
+    shift = _packed((ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]))
+    if shift is None:
+        _, first = np.unique(ranked[:, 0:2] - ranked[:, 2:4], axis=0, return_index=True)
+    else:
+        _, first = np.unique(shift, return_index=True)
     return ranked[np.sort(first)]
+
+
+def _packed(columns: tuple[np.ndarray, ...]) -> np.ndarray | None:
+    """One int64 per row ordering as the columns do lexicographically (first column
+    first), or None when their spans do not fit in 63 bits."""
+    key, span = np.zeros(len(columns[0]), np.int64), 1
+    for column in columns:
+        low = int(column.min())
+        width = int(column.max()) - low + 1
+        span *= width
+        if span >= 1 << 62:
+            return None
+        key = key * width + (column - low)
+    return key
 
 
 def _unchanged(above, a: LocalMap, b: LocalMap, touched_a, touched_b) -> np.ndarray:

@@ -22,14 +22,14 @@ from .comm import Radio
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_frames, members_of
-from .guard import best_clean, choose
+from .guard import Offsets, Verdict, best_clean, choose
 from .landmarks import table
 from .local_map import LocalMap
 from .matching import Match, Windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
-from .pair_matching import pairs_reaching
-from .planning import Route, plan_thesis_target
+from .pair_matching import TranslationBests
+from .planning import Route, expect_searches, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos, turn_windows
 from .sensing import sense
@@ -120,6 +120,8 @@ class Simulation:
         self._window_tables: dict[int, WindowTable] = {}
         self._pair_matchers: dict[tuple[int, int], TurnMatcher] = {}
         self._setup_headings_and_radio()
+        if config.strategy != "thesis":
+            expect_searches(free, len(self.robots))
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
@@ -254,6 +256,13 @@ class Simulation:
         self._refused: dict[tuple, int] = {}
         #: the same for the merge guard: per (map uids, turn), the offsets that conflicted
         self._guard_conflicts: dict[tuple, tuple[int, set]] = {}
+        #: the guard's last verdict per (map uids, turn), with both maps' versions: a pass
+        #: after a merge proposes again every pair whose maps did not change
+        self._verdicts: dict[tuple, tuple[tuple[int, int], Verdict]] = {}
+        #: with random headings: the guard's candidates per (group keys, turn of B)
+        self._turned_bests: dict[tuple, TranslationBests] = {}
+        #: per (map uids, turn of B): the best conflict-free agreement, with the versions
+        self._best_cleans: dict[tuple, tuple[tuple[int, int], int]] = {}
 
     # -- matching and merging ----------------------------------------------------
 
@@ -272,6 +281,9 @@ class Simulation:
         """Drop the matchers and cached matches of groups that merged or split away (a
         matcher may hold a long list of window pairs)."""
         live = {g.key for g in self.groups}
+        if len(self._turned_bests) > len(self.turns) * len(live) * (len(live) - 1) // 2:
+            for key in [k for k in self._turned_bests if not (k[0] in live and k[1] in live)]:
+                del self._turned_bests[key]
         if len(self._pair_matchers) > len(live) * (len(live) - 1) // 2:
             for cache in (self._pair_matchers, self._match_cache):
                 for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
@@ -282,9 +294,10 @@ class Simulation:
                 del self._window_cache[uid]
                 self._window_tables.pop(uid, None)
             self._turn_cache.keep_only(maps)
-        if len(self._guard_conflicts) > 2 * len(self.turns) * len(maps) ** 2:
-            for key in [k for k in self._guard_conflicts if not {k[0], k[1]} <= maps]:
-                del self._guard_conflicts[key]
+        for cache in (self._guard_conflicts, self._verdicts, self._best_cleans):
+            if len(cache) > 2 * len(self.turns) * len(maps) ** 2:
+                for key in [k for k in cache if not {k[0], k[1]} <= maps]:
+                    del cache[key]
 
     def _proposal(
         self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None, turn: int = 0
@@ -303,22 +316,37 @@ class Simulation:
                 _frame_of(ga.map, match.a_window),
                 _frame_of(b_map, match.b_window),
             )
+        stamp = (ga.map.version, gb.map.version)
+        seen = self._verdicts.get((ga.map.uid, gb.map.uid, turn))
+        if seen is not None and seen[0] == stamp:  # neither map changed: the same verdict
+            return self._guard_verdict(ga, gb, b_map, turn, seen[1])
         if len(self.turns) == 1:
             windows = (self._windows(ga.map), self._windows(gb.map))
             pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
-        else:  # B turned: list its pairs afresh; rivals come from all four turns
-            wb = turn_windows(self._windows(gb.map), gb.map.shape, self.config.landmarks, turn)
-            pairs = pairs_reaching(ga.map, b_map, self._windows(ga.map), wb, self.need)
+        else:  # B turned: each turn's candidates kept apart; rivals come from all four turns
+            base = self._windows(gb.map)
+            wb = turn_windows(base, gb.map.shape, self.config.landmarks, turn)
+            bests = self._turned_bests.get((ga.key, gb.key, turn))
+            if bests is None:
+                bests = self._turned_bests[(ga.key, gb.key, turn)] = TranslationBests(
+                    self.config.ws, self.need
+                )
+            pairs = bests.pairs(ga.map, b_map, self._windows(ga.map), wb, gb.map, base, turn)
         rivals = self._rivals(ga.map, gb.map, turn)
         known = self._guard_conflicts.get((ga.map.uid, gb.map.uid, turn))
         if known is None or known[0] != self.inconsistencies:  # see _setup_headings_and_radio
             known = self._guard_conflicts[(ga.map.uid, gb.map.uid, turn)] = (
                 self.inconsistencies,
-                set(),
+                Offsets(),
             )
         verdict = choose(
             ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1]
         )
+        self._verdicts[(ga.map.uid, gb.map.uid, turn)] = (stamp, verdict)
+        return self._guard_verdict(ga, gb, b_map, turn, verdict)
+
+    def _guard_verdict(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, verdict: Verdict):
+        """Count and record the guard's verdict; the proposal it accepts, or None."""
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.first_refused is not None:
             offset, agree, window_a, window_b, reason = verdict.first_refused
@@ -333,15 +361,20 @@ class Simulation:
         headings): asked for lazily, computed once."""
         if len(self.turns) == 1:
             return None
-        found: list[int] = []
 
         def best() -> int:
-            if not found:
-                turned = self._turn_cache.turned
-                found.append(max(best_clean(a, turned(b, k)) for k in self.turns if k != turn))
-            return found[0]
+            return max(self._best_clean(a, b, k) for k in self.turns if k != turn)
 
         return best
+
+    def _best_clean(self, a: LocalMap, b: LocalMap, turn: int) -> int:
+        """``guard.best_clean`` of A against B turned, kept while neither map changes (each
+        of B's turns is the others' rival)."""
+        key, stamp = (a.uid, b.uid, turn), (a.version, b.version)
+        seen = self._best_cleans.get(key)
+        if seen is None or seen[0] != stamp:
+            seen = self._best_cleans[key] = (stamp, best_clean(a, self._turn_cache.turned(b, turn)))
+        return seen[1]
 
     def unmerged_pairs(self) -> list[tuple[Group, Group]]:
         gs = self.groups
