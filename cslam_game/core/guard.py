@@ -13,7 +13,8 @@ overlap that happens not to conflict. The guard accepts a translation only when
    one window reaching AP is often chance, issue 12), and
 4. it is unambiguous: no other conflict-free translation agrees on as much as
    ``AMBIGUITY`` times its agreement; with random headings (issue 12) none in any of
-   B's four turns.
+   B's four turns; and (``others``, issue 12 §2) no placement through another live map
+   that contradicts it (``family_rival``).
 
 Candidates are tried best first (SPEC's order), so when the best is refused the
 next ones above AP get their chance in the same step. Agreement and conflicts of
@@ -22,11 +23,12 @@ every translation come from one set of FFT correlations.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
+from .family_rival import contested
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import shift_correlation
 from .overlap import overlap_conflict_mask
@@ -58,6 +60,7 @@ def choose(
     min_overlap: float = 0.5,
     rivals: Callable[[], int] | None = None,
     conflicting: set | None = None,
+    others: Callable[[], Iterable[LocalMap]] | None = None,
 ) -> Verdict:
     """Pick the first candidate translation that passes the guard.
 
@@ -69,6 +72,9 @@ def choose(
     once a candidate has passed the conflict and overlap tests. ``conflicting``: offsets
     known to conflict (maps only gain knowledge, so a conflict stays until a robot's
     sensing overwrites a cell; the caller forgets them then); new ones are added.
+    ``others``: the other live maps, in every turn that is searched (asked only when a
+    candidate passes everything else): a contradicting placement through one of them
+    that agrees nearly as much makes the candidate ambiguous too.
     """
     if len(pairs) == 0:
         return Verdict(None)
@@ -95,6 +101,13 @@ def choose(
             rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
             if rival < AMBIGUITY * agree and rivals is not None:
                 rival = max(rival, rivals())
+            floor = AMBIGUITY * agree
+            if (
+                rival < floor
+                and others is not None
+                and contested(a, b, offset, others(), floor, _clean)
+            ):
+                rival = floor  # a contradicting placement through another map
             if rival < AMBIGUITY * agree:
                 return Verdict(offset, int(row[4]), window_a, window_b, refused, first)
         if first is None:

@@ -313,7 +313,14 @@ class Simulation:
                 set(),
             )
         verdict = choose(
-            ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1]
+            ga.map,
+            b_map,
+            self.config.ws,
+            pairs,
+            self.config.guard_overlap,
+            rivals,
+            known[1],
+            others=self._other_maps(ga, gb),
         )
         self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
         if verdict.first_refused is not None:
@@ -323,6 +330,14 @@ class Simulation:
         if verdict.offset is None:
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
+
+    def _other_maps(self, ga: Group, gb: Group):
+        """The guard's family of other live maps (``family_rival``), in every searched turn
+        (in A's frame); asked for lazily."""
+        turned = self._turn_cache.turned
+        return lambda: (
+            turned(g.map, k) for g in self.groups if g is not ga and g is not gb for k in self.turns
+        )
 
     def _rivals(self, a: LocalMap, b: LocalMap, turn: int):
         """The guard's rival from B's other turns (random headings; None with north
