@@ -19,10 +19,11 @@ import numpy as np
 from ..config import SimConfig
 from .audit import choose_starts, run_result
 from .comm import Radio
+from .confirmation import Confirmations
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_frames, members_of
-from .guard import best_clean, choose
+from .guard import best_clean, choose, clean_agreement
 from .landmarks import table
 from .local_map import LocalMap
 from .matching import Match, Windows, candidate_windows, required_agree
@@ -251,6 +252,8 @@ class Simulation:
         self._refused: dict[tuple, int] = {}
         #: the same for the merge guard: per (map uids, turn), the offsets that conflicted
         self._guard_conflicts: dict[tuple, tuple[int, set]] = {}
+        #: the guard's placements waiting for new observations to confirm them
+        self._confirmations = Confirmations()
 
     # -- matching and merging ----------------------------------------------------
 
@@ -278,6 +281,8 @@ class Simulation:
             for uid in [u for u in self._window_cache if u not in maps]:
                 del self._window_cache[uid]
             self._turn_cache.keep_only(maps)
+        if self.guard:
+            self._confirmations.keep_only({tuple(g.members) for g in self.groups})
         if len(self._guard_conflicts) > 2 * len(self.turns) * len(maps) ** 2:
             for key in [k for k in self._guard_conflicts if not {k[0], k[1]} <= maps]:
                 del self._guard_conflicts[key]
@@ -327,9 +332,16 @@ class Simulation:
             offset, agree, window_a, window_b, reason = verdict.first_refused
             self.refused_merges += reason == "conflict"
             self.record_refusal(ga, gb, b_map, offset, agree, window_a, window_b, turn, reason)
-        if verdict.offset is None:
+        if verdict.offset is None or not self._confirmed(ga, gb, b_map, turn, verdict.offset):
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
+
+    def _confirmed(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, offset) -> bool:
+        """Has the guard's placement been confirmed by observations made since it first
+        accepted it (``core/confirmation.py``)?"""
+        key = (tuple(ga.members), tuple(gb.members), turn, offset)
+        agree = clean_agreement(ga.map, b_map, offset)
+        return self._confirmations.confirmed(key, self.step_count, agree)
 
     def _other_maps(self, ga: Group, gb: Group):
         """The guard's family of other live maps (``family_rival``), in every searched turn

@@ -1,0 +1,133 @@
+"""The merge guard's rivals from the other live maps (``core/family_rival.py``, issue 12 §2).
+
+HOOKS holds one hook shape twice, at columns 1-3 and 5-7: a robot that walked either
+hook senses the same map. Below the left hook the corridor turns east ((3, 3) is a
+corner, value 5), below the right one it ends ((3, 7) is a dead end, value 0).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cslam_game import SimConfig, Simulation
+from cslam_game.core import guard
+from cslam_game.core.family_rival import contested, placements
+from cslam_game.core.local_map import WALL
+from cslam_game.core.mapfile import parse_map
+from cslam_game.core.matching import candidate_windows, required_agree
+from cslam_game.core.pair_matching import pairs_reaching
+from tests.helpers import world
+from tests.test_guard_turns import explored
+
+HOOKS = world("""
+    #########
+    #...#...#
+    #.#.#.#.#
+    #.#...#.#
+    #########
+""")
+LEFT = [(1, 1), (1, 2), (1, 3), (2, 3)]  # the left hook, walked from its corner (1, 1)
+RIGHT = [(r, c + 4) for r, c in LEFT]  # the right hook, from (1, 5)
+CHANCE = (0, 0)  # both robots think they started at the same hook corner
+TRUE = (0, 4)  # B's start (1, 5) minus A's start (1, 1)
+WS = 3
+
+
+def verdict(a, b, others=None):
+    need = required_agree(80, WS)
+    wa, wb = candidate_windows(a.grid, WS, need), candidate_windows(b.grid, WS, need)
+    return guard.choose(a, b, WS, pairs_reaching(a, b, wa, wb, need), others=others)
+
+
+def test_a_chance_fit_alone_in_its_pair_is_accepted():
+    """With only A and B, nothing tells the two hooks apart: the guard takes the wrong place."""
+    a = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
+    b = explored(HOOKS, RIGHT, (1, 5))
+    assert verdict(a, b).offset == CHANCE != TRUE
+    assert verdict(a, b, others=lambda: []).offset == CHANCE
+
+
+def test_a_third_map_that_places_b_elsewhere_makes_the_chance_fit_ambiguous():
+    """C saw the right hook and its dead end: B fits C as well as A, and that placement
+    lays C's dead end on A's corner (a conflict), so B's place is not settled."""
+    a = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
+    b = explored(HOOKS, RIGHT, (1, 5))
+    c = explored(HOOKS, RIGHT + [(3, 7)], (1, 5))
+    agree = guard.clean_agreement(a, b, CHANCE)
+    assert guard.clean_agreement(c, b, (0, 0)) == agree  # B lies inside C at C's start
+    assert contested(a, b, CHANCE, [c], 0.6 * agree, guard._clean)
+    refused = verdict(a, b, others=lambda: [c])
+    assert refused.offset is None and refused.first_refused[-1] == "ambiguous"
+
+
+def test_a_third_map_placing_itself_on_a_is_a_rival_too():
+    """Now B knows the dead end and A only the hook; C saw the left hook and its corner.
+    C fits A, and then B's dead end lies on C's corner: the C-on-A side finds it."""
+    a = explored(HOOKS, LEFT, (1, 1))
+    b = explored(HOOKS, RIGHT + [(3, 7)], (1, 5))
+    c = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
+    assert verdict(a, b).offset == CHANCE
+    assert verdict(a, b, others=lambda: [c]).offset is None
+
+
+def test_a_third_map_that_confirms_the_placement_is_no_rival():
+    """A third robot that saw A's own hook agrees with A where B puts it: the same place
+    seen three times, not a rival (the guard cannot tell the hooks apart and still errs)."""
+    a = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
+    b = explored(HOOKS, RIGHT, (1, 5))
+    c = explored(HOOKS, LEFT + [(3, 3), (3, 4)], (1, 1))
+    assert not contested(a, b, CHANCE, [c], 1, guard._clean)
+    assert verdict(a, b, others=lambda: [c]).offset == CHANCE
+
+
+def test_a_third_map_too_small_to_agree_that_much_is_skipped():
+    a = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
+    b = explored(HOOKS, RIGHT, (1, 5))
+    c = explored(HOOKS, RIGHT + [(3, 7)], (1, 5))
+    informative = int((c.grid >= -1).sum())
+    assert not contested(a, b, CHANCE, [c], informative + 1, guard._clean)
+
+
+@pytest.mark.parametrize("floor", [1, 5, 10])
+def test_placements_are_the_offsets_whose_whole_overlap_agrees_on_floor_cells(floor):
+    """Every frame offset checked one by one on the overlap's slices."""
+    a = explored(HOOKS, HOOKS.free_list(), (1, 1))  # the whole world
+    b = explored(HOOKS, RIGHT + [(3, 7)], (1, 5))
+    expected = {
+        (dr, dc)
+        for dr in range(-8, 9)
+        for dc in range(-12, 13)
+        if guard.clean_agreement(a, b, (dr, dc)) >= floor
+    }
+    assert set(placements(a, b, floor, guard._clean)) == expected
+    assert guard.clean_agreement(a, b, TRUE) == np.count_nonzero(b.grid >= WALL)  # B's place
+
+
+def _perfect_maze(size: int, seed: int):
+    path = Path(__file__).resolve().parents[1] / "tools" / "perfect_maze.py"
+    spec = importlib.util.spec_from_file_location("perfect_maze", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    free = module.perfect_maze(size, seed)
+    return parse_map("\n".join("".join(".#"[not f] for f in row) for row in free), "perfect")
+
+
+def test_forty_robots_on_a_perfect_maze_merge_only_where_they_truly_overlap():
+    """A real run (33x33 perfect maze, 40 robots): the pair-only rule merges wrongly and
+    undoes it; with the other maps as rivals (alone, and with confirmation) every merge is
+    right (the simulator's truth labels: both robots' true start cells)."""
+    config = SimConfig(map=_perfect_maze(33, 2), robots=40, seed=1, ap=80, merge_guard=True)
+    pair_only = Simulation(config)  # the guard before issue 12 §2: rivals in the pair only,
+    pair_only._other_maps = lambda ga, gb: None  # merge at the first acceptance
+    pair_only._confirmed = lambda *placement: True
+    assert pair_only.run().wrong_merges >= 1
+    family_only = Simulation(config)
+    family_only._confirmed = lambda *placement: True
+    assert family_only.run().wrong_merges == 0
+    result = Simulation(config).run()
+    assert len(result.merges) == 39 and all(m.correct for m in result.merges)
+    assert result.undone_merges == 0 and result.explored and result.map_accuracy == 1.0
