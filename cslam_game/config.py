@@ -52,7 +52,8 @@ class SimConfig:
     landmarks: str = "thesis"
     #: safety cap on steps; None: 50 x free cells + 100 (far above any real run)
     max_steps: int | None = None
-    #: accept only unambiguous, well-supported merges, and undo merges later contradicted
+    #: accept only unambiguous (also against the other live maps), well-supported merges that
+    #: a later step's observations confirmed, and undo merges later contradicted
     merge_guard: bool = False
     #: merge guard: agreeing cells the whole overlap must hold, in multiples of WS² (1.5: half
     #: a window more than one matched window holds; issue 12, perfect mazes); with
