@@ -7,9 +7,10 @@
 SET: ``shipped`` (map1-map5, rooms1, rooms2; 5 robots; seeds 0-9; AP 60 and 80),
 ``maze33`` (perfect 33x33 mazes from ``tools/perfect_maze.py`` in MAZES, 16 robots),
 ``maze128`` (perfect 128x128 mazes, 16 robots) or ``maze128x100`` (100 robots). Every run
-has the guard on. ``compare`` prints, per group of runs, merges, precision (correct /
-merges), undone merges per 100 merges, wrong final maps, and the mean steps of the runs
-both explored with their ratio new / old (the same runs, so the ratio is paired).
+has the guard on; ``APS=80`` limits the maze sets to one AP. ``compare`` prints, per group
+of runs, merges, precision (correct / merges), undone merges per 100 merges, wrong final
+maps, and the mean steps of the runs both explored with their ratio new / old (the same
+runs, so the ratio is paired).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ import time
 from pathlib import Path
 
 MAZES = Path(os.environ.get("MAZES", "/tmp/trust/mazes"))
+#: the APs of the maze sets, e.g. APS=80 for the 100-robot runs (minutes each)
+APS = [float(ap) if "." in ap else int(ap) for ap in os.environ.get("APS", "60,80").split(",")]
 
 
 def configs(name: str):
@@ -33,7 +36,7 @@ def configs(name: str):
         size, _, robots = name[4:].partition("x")
         for path in sorted(MAZES.glob(f"perfect{size}_*.txt")):
             for seed in range(3 if size == "33" else 1):
-                for ap in (60, 80):
+                for ap in APS:
                     yield {"map": str(path), "robots": int(robots or 16), "ap": ap, "seed": seed}
 
 
@@ -41,14 +44,14 @@ def run(name: str) -> None:
     from cslam_game import SimConfig, simulate
 
     for kwargs in configs(name):
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         extra = json.loads(os.environ.get("EXTRA", "{}"))  # e.g. EXTRA='{"guard_overlap": 2}'
         r = simulate(SimConfig(merge_guard=True, **kwargs, **extra))
         row = {
             "config": kwargs, "steps": r.steps, "explored": r.explored,
             "merges": len(r.merges), "correct": sum(m.correct for m in r.merges),
             "undone": r.undone_merges, "accuracy": r.map_accuracy,
-            "seconds": time.perf_counter() - t0,
+            "seconds": time.perf_counter() - t0, "cpu_s": time.process_time() - cpu0,
         }  # fmt: skip
         print(json.dumps(row), flush=True)
 
