@@ -19,10 +19,11 @@ import numpy as np
 from ..config import SimConfig
 from .audit import choose_starts, run_result
 from .comm import Radio
+from .confirmation import Confirmations
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
 from .groups import Group, compose, member_frames, members_of
-from .guard import Offsets, Verdict, best_clean, choose
+from .guard import Offsets, Verdict, best_clean, choose, clean_agreement
 from .landmarks import table
 from .local_map import LocalMap
 from .matching import Match, Windows, required_agree
@@ -256,13 +257,18 @@ class Simulation:
         self._refused: dict[tuple, int] = {}
         #: the same for the merge guard: per (map uids, turn), the offsets that conflicted
         self._guard_conflicts: dict[tuple, tuple[int, set]] = {}
-        #: the guard's last verdict per (map uids, turn), with both maps' versions: a pass
-        #: after a merge proposes again every pair whose maps did not change
-        self._verdicts: dict[tuple, tuple[tuple[int, int], Verdict]] = {}
+        #: the guard's last verdict per (map uids, turn), with both maps' versions and, when
+        #: the verdict asked the other live maps (``family_rival``), the family's epoch: a
+        #: pass after a merge proposes again every pair whose maps did not change
+        self._verdicts: dict[tuple, tuple[tuple[int, int], int | None, Verdict]] = {}
+        #: changes whenever a live map may have changed (a new step's sensing, a merge)
+        self._family_epoch = 0
         #: with random headings: the guard's candidates per (group keys, turn of B)
         self._turned_bests: dict[tuple, TranslationBests] = {}
         #: per (map uids, turn of B): the best conflict-free agreement, with the versions
         self._best_cleans: dict[tuple, tuple[tuple[int, int], int]] = {}
+        #: the guard's placements waiting for new observations to confirm them
+        self._confirmations = Confirmations()
 
     # -- matching and merging ----------------------------------------------------
 
@@ -270,6 +276,7 @@ class Simulation:
         merged = True
         while merged:
             merged = False
+            self._family_epoch += 1  # sensing or a merge changed the live maps
             for ga, gb in self.unmerged_pairs():
                 match = self._match(ga, gb)
                 if match is not None and self._try_merge(ga, gb, match):
@@ -294,6 +301,8 @@ class Simulation:
                 del self._window_cache[uid]
                 self._window_tables.pop(uid, None)
             self._turn_cache.keep_only(maps)
+        if self.guard:
+            self._confirmations.keep_only({tuple(g.members) for g in self.groups})
         for cache in (self._guard_conflicts, self._verdicts, self._best_cleans):
             if len(cache) > 2 * len(self.turns) * len(maps) ** 2:
                 for key in [k for k in cache if not {k[0], k[1]} <= maps]:
@@ -318,8 +327,8 @@ class Simulation:
             )
         stamp = (ga.map.version, gb.map.version)
         seen = self._verdicts.get((ga.map.uid, gb.map.uid, turn))
-        if seen is not None and seen[0] == stamp:  # neither map changed: the same verdict
-            return self._guard_verdict(ga, gb, b_map, turn, seen[1])
+        if seen is not None and seen[0] == stamp and seen[1] in (None, self._family_epoch):
+            return self._guard_verdict(ga, gb, b_map, turn, seen[2])  # nothing it read changed
         if len(self.turns) == 1:
             windows = (self._windows(ga.map), self._windows(gb.map))
             pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
@@ -339,10 +348,13 @@ class Simulation:
                 self.inconsistencies,
                 Offsets(),
             )
+        others, asked = self._other_maps(ga, gb)
         verdict = choose(
-            ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1]
-        )
-        self._verdicts[(ga.map.uid, gb.map.uid, turn)] = (stamp, verdict)
+            ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1],
+            others=others,
+        )  # fmt: skip
+        family = self._family_epoch if asked else None
+        self._verdicts[(ga.map.uid, gb.map.uid, turn)] = (stamp, family, verdict)
         return self._guard_verdict(ga, gb, b_map, turn, verdict)
 
     def _guard_verdict(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, verdict: Verdict):
@@ -352,9 +364,33 @@ class Simulation:
             offset, agree, window_a, window_b, reason = verdict.first_refused
             self.refused_merges += reason == "conflict"
             self.record_refusal(ga, gb, b_map, offset, agree, window_a, window_b, turn, reason)
-        if verdict.offset is None:
+        if verdict.offset is None or not self._confirmed(ga, gb, b_map, turn, verdict.offset):
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
+
+    def _confirmed(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, offset) -> bool:
+        """Has the guard's placement been confirmed by observations made since it first
+        accepted it (``core/confirmation.py``)?"""
+        key = (tuple(ga.members), tuple(gb.members), turn, offset)
+        agree = clean_agreement(ga.map, b_map, offset)
+        return self._confirmations.confirmed(key, self.step_count, agree)
+
+    def _other_maps(self, ga: Group, gb: Group):
+        """The guard's family (``family_rival``): the other live maps that A or B hear this
+        step (the radio), in every searched turn; asked for lazily. Returns the asking
+        function and a list that is non-empty once it was asked (the verdict then depends
+        on the family, see ``_verdicts``)."""
+        turned, asked = self._turn_cache.turned, []
+
+        def others() -> list[LocalMap]:
+            asked.append(True)
+            heard = self.radio.exchange
+            family = [g for g in self.groups if g is not ga and g is not gb]
+            return [
+                turned(g.map, k) for g in family if heard(ga, g) or heard(gb, g) for k in self.turns
+            ]
+
+        return others, asked
 
     def _rivals(self, a: LocalMap, b: LocalMap, turn: int):
         """The guard's rival from B's other turns (random headings; None with north
