@@ -9,11 +9,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from cslam_game import SimConfig, Simulation
 from cslam_game.core import guard
-from cslam_game.core.family_rival import contested, placements
-from cslam_game.core.local_map import WALL
+from cslam_game.core.family_rival import (
+    Spectra,
+    SpectraCache,
+    clean_evidence,
+    contested,
+    placements,
+)
+from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.mapfile import perfect_maze
 from cslam_game.core.matching import candidate_windows, required_agree
 from cslam_game.core.pair_matching import pairs_reaching
@@ -56,7 +64,7 @@ def test_a_third_map_that_places_b_elsewhere_makes_the_chance_fit_ambiguous():
     c = explored(HOOKS, RIGHT + [(3, 7)], (1, 5))
     agree = guard.clean_agreement(a, b, CHANCE)
     assert guard.clean_agreement(c, b, (0, 0)) == agree  # B lies inside C at C's start
-    assert contested(a, b, CHANCE, [c], 0.6 * agree, guard._clean)
+    assert contested(a, b, CHANCE, [c], 0.6 * agree)
     refused = verdict(a, b, others=lambda: [c])
     assert refused.offset is None and refused.first_refused[-1] == "ambiguous"
 
@@ -77,7 +85,7 @@ def test_a_third_map_that_confirms_the_placement_is_no_rival():
     a = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
     b = explored(HOOKS, RIGHT, (1, 5))
     c = explored(HOOKS, LEFT + [(3, 3), (3, 4)], (1, 1))
-    assert not contested(a, b, CHANCE, [c], 1, guard._clean)
+    assert not contested(a, b, CHANCE, [c], 1)
     assert verdict(a, b, others=lambda: [c]).offset == CHANCE
 
 
@@ -86,7 +94,7 @@ def test_a_third_map_too_small_to_agree_that_much_is_skipped():
     b = explored(HOOKS, RIGHT, (1, 5))
     c = explored(HOOKS, RIGHT + [(3, 7)], (1, 5))
     informative = int((c.grid >= -1).sum())
-    assert not contested(a, b, CHANCE, [c], informative + 1, guard._clean)
+    assert not contested(a, b, CHANCE, [c], informative + 1)
 
 
 @pytest.mark.parametrize("floor", [1, 5, 10])
@@ -100,7 +108,7 @@ def test_placements_are_the_offsets_whose_whole_overlap_agrees_on_floor_cells(fl
         for dc in range(-12, 13)
         if guard.clean_agreement(a, b, (dr, dc)) >= floor
     }
-    assert set(placements(a, b, floor, guard._clean)) == expected
+    assert set(placements(a, b, floor)) == expected
     assert guard.clean_agreement(a, b, TRUE) == np.count_nonzero(b.grid >= WALL)  # B's place
 
 
@@ -119,3 +127,47 @@ def test_forty_robots_on_a_perfect_maze_merge_only_where_they_truly_overlap():
     result = Simulation(config).run()
     assert len(result.merges) == 39 and all(m.correct for m in result.merges)
     assert result.undone_merges == 0 and result.explored and result.map_accuracy == 1.0
+
+
+CODES = st.sampled_from([UNKNOWN, UNKNOWN, YELLOW, WALL, WALL, 0, 3, 7, 12])
+
+
+@st.composite
+def local_maps(draw):
+    h, w = draw(st.integers(1, 9)), draw(st.integers(1, 9))
+    cells = draw(st.lists(CODES, min_size=h * w, max_size=h * w))
+    origin = (draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1)))
+    return LocalMap(np.array(cells, dtype=np.int8).reshape(h, w), origin)
+
+
+@settings(max_examples=60, deadline=None)
+@given(local_maps(), local_maps(), st.integers(0, 6), st.integers(0, 6))
+def test_evidence_at_a_shared_size_equals_the_guards_own(x, y, extra_rows, extra_cols):
+    """``clean_evidence`` at any size at least the pair's equals ``guard._clean`` shift for
+    shift (the family test transforms every map once at one size)."""
+    reference = guard._clean(x, y)
+    rows = x.shape[0] + y.shape[0] - 1 + extra_rows
+    cols = x.shape[1] + y.shape[1] - 1 + extra_cols
+    got = clean_evidence(Spectra(x, (rows, cols)), Spectra(y, (rows, cols)))
+    for dr in range(-y.shape[0] + 1, x.shape[0]):
+        for dc in range(-y.shape[1] + 1, x.shape[1]):
+            want = reference[dr % reference.shape[0], dc % reference.shape[1]]
+            assert got[dr % rows, dc % cols] == want, (dr, dc)
+
+
+def test_the_pass_cache_follows_map_versions_and_keeps_within_its_budget():
+    """A map that changed is transformed anew; beyond the budget transforms are not kept
+    but still right."""
+    a = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
+    b = explored(HOOKS, RIGHT, (1, 5))
+    shape = (16, 16)
+    cache = SpectraCache()
+    before = clean_evidence(cache.get(a, shape), cache.get(b, shape))
+    assert cache.get(a, shape) is cache.get(a, shape)  # kept within the pass
+    a.set(2, 0, WALL)  # a new observation: a new version
+    after = clean_evidence(cache.get(a, shape), cache.get(b, shape))
+    assert (after == clean_evidence(Spectra(a, shape), Spectra(b, shape))).all()
+    assert not (after == before).all()
+    tiny = SpectraCache(budget=1)
+    assert tiny.get(a, shape) is not tiny.get(a, shape)  # nothing kept, values still right
+    assert (clean_evidence(tiny.get(a, shape), tiny.get(b, shape)) == after).all()

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .family_rival import contested
+from .family_rival import SpectraCache, contested
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import shift_correlation
 from .overlap import overlap_conflict_mask
@@ -61,6 +61,7 @@ def choose(
     rivals: Callable[[], int] | None = None,
     conflicting: set | None = None,
     others: Callable[[], Iterable[LocalMap]] | None = None,
+    spectra: SpectraCache | None = None,
 ) -> Verdict:
     """Pick the first candidate translation that passes the guard.
 
@@ -74,7 +75,8 @@ def choose(
     sensing overwrites a cell; the caller forgets them then); new ones are added.
     ``others``: the other live maps, in every turn that is searched (asked only when a
     candidate passes everything else): a contradicting placement through one of them
-    that agrees nearly as much makes the candidate ambiguous too.
+    that agrees nearly as much makes the candidate ambiguous too; ``spectra``: their
+    transforms kept for the pass (``family_rival.SpectraCache``).
     """
     if len(pairs) == 0:
         return Verdict(None)
@@ -104,7 +106,7 @@ def choose(
             if (
                 rival < floor
                 and others is not None
-                and contested(a, b, offset, others(), floor, _clean)
+                and contested(a, b, offset, others(), floor, spectra)
             ):
                 rival = floor  # a contradicting placement through another map
             if rival < AMBIGUITY * agree:

@@ -525,14 +525,14 @@ def shift_correlation(pairs, a_shape, b_shape) -> np.ndarray:
     by (dr, dc) array cells onto A. Shifts range over every non-empty overlap. One FFT
     correlation (exact after rounding) serves all shifts at once.
     """
-    shape = (_fft_size(a_shape[0] + b_shape[0] - 1), _fft_size(a_shape[1] + b_shape[1] - 1))
+    shape = (fft_size(a_shape[0] + b_shape[0] - 1), fft_size(a_shape[1] + b_shape[1] - 1))
     spectrum = np.zeros((shape[0], shape[1] // 2 + 1), dtype=np.complex128)
     for image_a, image_b in pairs:
         spectrum += np.fft.rfft2(image_a, shape) * np.conj(np.fft.rfft2(image_b, shape))
     return np.rint(np.fft.irfft2(spectrum, shape)).astype(np.int32)
 
 
-def _fft_size(n: int) -> int:
+def fft_size(n: int) -> int:
     """A size >= n with only small prime factors (fast FFT)."""
     size = n
     while True:

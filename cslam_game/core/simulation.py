@@ -22,6 +22,7 @@ from .comm import Radio
 from .confirmation import Confirmations
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
+from .family_rival import SpectraCache
 from .groups import Group, compose, member_frames, members_of
 from .guard import Offsets, Verdict, best_clean, choose, clean_agreement
 from .landmarks import table
@@ -261,8 +262,10 @@ class Simulation:
         #: the verdict asked the other live maps (``family_rival``), the family's epoch: a
         #: pass after a merge proposes again every pair whose maps did not change
         self._verdicts: dict[tuple, tuple[tuple[int, int], int | None, Verdict]] = {}
-        #: changes whenever a live map may have changed (a new step's sensing, a merge)
+        #: changes whenever a live map may have changed (a new step's sensing, a merge),
+        #: with the family test's transforms of the live maps kept for one such pass
         self._family_epoch = 0
+        self._spectra = SpectraCache()
         #: with random headings: the guard's candidates per (group keys, turn of B)
         self._turned_bests: dict[tuple, TranslationBests] = {}
         #: per (map uids, turn of B): the best conflict-free agreement, with the versions
@@ -277,6 +280,7 @@ class Simulation:
         while merged:
             merged = False
             self._family_epoch += 1  # sensing or a merge changed the live maps
+            self._spectra.new_pass()
             for ga, gb in self.unmerged_pairs():
                 match = self._match(ga, gb)
                 if match is not None and self._try_merge(ga, gb, match):
@@ -351,7 +355,7 @@ class Simulation:
         others, asked = self._other_maps(ga, gb)
         verdict = choose(
             ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1],
-            others=others,
+            others=others, spectra=self._spectra,
         )  # fmt: skip
         family = self._family_epoch if asked else None
         self._verdicts[(ga.map.uid, gb.map.uid, turn)] = (stamp, family, verdict)
