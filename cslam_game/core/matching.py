@@ -195,7 +195,7 @@ def _channel_codes(channels: int) -> np.ndarray:
 def agreement(x: Windows, y: Windows) -> np.ndarray:
     """(len(x), len(y)) agreeing cells of every window pair, as exact float32 integers."""
     channels = max(x.channels(), y.channels())
-    return x.onehot(channels) @ y.onehot(channels).T
+    return counts_product(x.onehot(channels), y.onehot(channels).T)
 
 
 #: bytes of the AND image per block of window pairs (bounds memory)
@@ -270,7 +270,7 @@ def _block_pairs(xb, xs, yb, ys, need: int, channels: int, y_hot):
     if len(i) > GATHER_SHARE * len(xs) * len(ys) and onehot_fits(len(ys), xs.shape[1], channels):
         y, jb = y_hot
         y_rows = y.onehot(channels) if jb is None else onehot(ys, channels)
-        return _reaching_scores(onehot(xs, channels) @ y_rows.T, need)
+        return _reaching_scores(counts_product(onehot(xs, channels), y_rows.T), need)
     agree = (xs[i] == ys[j]).sum(axis=1)
     keep = np.flatnonzero(agree >= need)
     return i[keep], j[keep], agree[keep]
@@ -301,7 +301,8 @@ def _pairs_scored(x: Windows, ia, y: Windows, jb, need: int):
     (the bound's bookkeeping costs more than scoring every pair)."""
     channels = max(x.channels(), y.channels())
     xo, yo = x.onehot(channels), y.onehot(channels)
-    return _reaching_scores((xo if ia is None else xo[ia]) @ (yo if jb is None else yo[jb]).T, need)
+    x_rows, y_rows = (xo if ia is None else xo[ia]), (yo if jb is None else yo[jb])
+    return _reaching_scores(counts_product(x_rows, y_rows.T), need)
 
 
 def _reaching_scores(scores: np.ndarray, need: int):
@@ -437,7 +438,9 @@ def box_sums(images: np.ndarray, ws: int) -> np.ndarray:
     """
     h, w = images.shape[-2:]
     if images.ndim == 2 and h * w <= BAND_CELLS:
-        return _band(h, ws) @ images.astype(np.float32) @ _band(w, ws).T
+        return counts_product(
+            counts_product(_band(h, ws), images.astype(np.float32)), _band(w, ws).T
+        )
     dtype = np.uint8 if ws * ws <= 255 else np.uint16
     data = images.view(np.uint8) if dtype is np.uint8 else images.astype(dtype)
     rows = data[..., : h - ws + 1, :].copy()
@@ -451,6 +454,15 @@ def box_sums(images: np.ndarray, ws: int) -> np.ndarray:
 
 #: a single image of up to this many cells is box-summed by band matrix products
 BAND_CELLS = 48 * 48
+
+
+def counts_product(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``x @ y`` of 0/1 (or count) float32 matrices: exact counts. OpenBLAS can leave a
+    stale floating-point "invalid" flag after a product (numpy issue 24067, OpenBLAS
+    issue 1924), which numpy reports as a RuntimeWarning on valid results; no product
+    of counts is invalid, so that flag is ignored here."""
+    with np.errstate(invalid="ignore"):
+        return x @ y
 
 
 @lru_cache(maxsize=256)
