@@ -45,8 +45,9 @@ MAX_FULL = 1 << 32
 
 
 @dataclass(frozen=True)
-class _Checked:
-    """Both maps at the last comparison, and every window pair that reached AP then."""
+class _Seen:
+    """Both maps as a comparison saw them: identity, log cursor and frame bounds (what
+    ``changes_since`` needs to find the windows changed since)."""
 
     uid_a: int
     uid_b: int
@@ -54,6 +55,12 @@ class _Checked:
     cursor_b: int
     bounds_a: tuple[int, int, int, int]
     bounds_b: tuple[int, int, int, int]
+
+
+@dataclass(frozen=True)
+class _Checked(_Seen):
+    """Both maps at the last comparison, and every window pair that reached AP then."""
+
     #: (n, 6): A window frame row, col, B window frame row, col (B unturned), turn of B,
     #: agreeing cells
     above: np.ndarray
@@ -65,7 +72,7 @@ class _Checked:
 
 
 @dataclass(frozen=True)
-class _Bests:
+class _Bests(_Seen):
     """Both maps at the guard's last listing, and each translation's first best window
     pair reaching AP then (rows of ``best_per_translation``).
 
@@ -74,12 +81,6 @@ class _Bests:
     guard's repair (a new uid), so a kept best is either unchanged or listed again.
     """
 
-    uid_a: int
-    uid_b: int
-    cursor_a: int
-    cursor_b: int
-    bounds_a: tuple[int, int, int, int]
-    bounds_b: tuple[int, int, int, int]
     best: np.ndarray
 
 
