@@ -7,6 +7,7 @@ best are kept (``pair_matching._Keeper``), so a step's peak stays small.
 
 from __future__ import annotations
 
+import gc
 import tracemalloc
 from unittest import mock
 
@@ -41,6 +42,30 @@ def test_a_low_ap_run_with_random_headings_stays_within_a_memory_bound():
     finally:
         tracemalloc.stop()
     assert sim.step_count == 150 and len(sim.groups) > 1  # still matching unmerged maps
+    assert peak < STEP_PEAK, f"a step peaked at {peak / 2**20:.0f} MB"
+    assert held < STEP_PEAK
+
+
+def test_the_guard_at_low_ap_frees_old_map_versions_without_the_cyclic_collector():
+    """WS 8, AP 20, random headings, merge guard (maze61, 4 robots, 100 steps), with the
+    cyclic garbage collector off: a map version's caches (turned windows, one-hot
+    encodings) must go when the version does. A cache entry that referred back to its
+    windows kept 116 MB after 150 steps until a collection ran (15 MB once freed)."""
+    config = SimConfig(map="maze61", robots=4, ws=8, ap=20, headings="random", seed=1)
+    sim = Simulation(config.replace(merge_guard=True))
+    gc.disable()
+    tracemalloc.start()
+    try:
+        peak = 0
+        for _ in range(100):
+            tracemalloc.reset_peak()
+            sim.step()
+            peak = max(peak, tracemalloc.get_traced_memory()[1])
+        held = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+        gc.enable()
+    assert sim.step_count == 100 and len(sim.groups) > 1 and sim.refusals  # the guard works
     assert peak < STEP_PEAK, f"a step peaked at {peak / 2**20:.0f} MB"
     assert held < STEP_PEAK
 

@@ -69,6 +69,10 @@ def required_agree(ap: float, ws: int) -> int:
     return need
 
 
+#: ``Windows.able``'s cached answer when every window is able
+_EVERY = "every"
+
+
 @dataclass(frozen=True)
 class Windows:
     """A map's WS x WS windows that hold at least ``need`` informative cells, in row-major order.
@@ -125,7 +129,7 @@ class Windows:
         if got is None:
             index = np.flatnonzero(self.informed() >= need)
             if len(index) == len(self.rows):
-                got = (self, None)
+                got = _EVERY  # not (self, None): a cycle through the cache outlives the map
             else:
                 sub = Windows(self.rows[index], self.cols[index], self.cells[index], self.ws, need)
                 sub._onehot["informed"] = self.informed()[index]
@@ -133,7 +137,7 @@ class Windows:
                     sub._onehot["bits"] = self._onehot["bits"][index]
                 got = (sub, index)
             self._onehot[key] = got
-        return got
+        return (self, None) if got is _EVERY else got
 
     def bits(self) -> np.ndarray:
         """(n, words) uint64: per cell 'is a wall' and 'is a landmark' bits, packed (cached).

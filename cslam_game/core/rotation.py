@@ -146,25 +146,30 @@ class TurnStack:
 
 
 def turn_stack(windows: Windows, table_name: str, turns: tuple[int, ...]) -> TurnStack:
-    """``windows`` under ``turns``, stacked (cached with the windows: one map version)."""
+    """``windows`` under ``turns``, stacked (the stacked windows are cached with the
+    windows: one map version).
+
+    Only the stacked windows are cached, never the ``TurnStack``: it refers back to
+    ``windows``, and a cycle through the cache would keep every old map version (and
+    its one-hot encodings, ~4 KB a window at WS 8) until the cyclic garbage collector
+    ran: 116 MB held after 150 steps at WS 8 / AP 20 with the guard, 15 MB once freed.
+    """
+    if turns == (0,):
+        return TurnStack(windows, windows, turns)
     key = ("turns", table_name, turns)
-    got = windows._onehot.get(key)
-    if got is None:
-        if turns == (0,):
-            stacked = windows
-        else:
-            n = len(windows.rows)
-            stacked = Windows(
-                np.tile(windows.rows, len(turns)),
-                np.tile(windows.cols, len(turns)),
-                np.concatenate([turned_cells(windows, table_name, k) for k in turns])
-                if n
-                else np.zeros((0, windows.ws**2), np.int8),
-                windows.ws,
-                windows.need,
-            )
-        got = windows._onehot[key] = TurnStack(windows, stacked, turns)
-    return got
+    stacked = windows._onehot.get(key)
+    if stacked is None:
+        n = len(windows.rows)
+        stacked = windows._onehot[key] = Windows(
+            np.tile(windows.rows, len(turns)),
+            np.tile(windows.cols, len(turns)),
+            np.concatenate([turned_cells(windows, table_name, k) for k in turns])
+            if n
+            else np.zeros((0, windows.ws**2), np.int8),
+            windows.ws,
+            windows.need,
+        )
+    return TurnStack(windows, stacked, turns)
 
 
 @dataclass
