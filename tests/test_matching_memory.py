@@ -27,44 +27,45 @@ from tests.helpers import edit_and_match
 STEP_PEAK = 40 * 2**20
 
 
-def test_a_low_ap_run_with_random_headings_stays_within_a_memory_bound():
-    """The resource cliff in small: WS 8, AP 20, random headings on maze61 (4 robots,
-    150 steps). Before streaming, a step's peak grew with the listed pairs to 178 MB."""
-    sim = Simulation(SimConfig(map="maze61", robots=4, ws=8, ap=20, headings="random", seed=1))
+#: the resource cliff in small: WS 8, AP 20, random headings on maze61 with 4 robots
+LOW_AP = SimConfig(map="maze61", robots=4, ws=8, ap=20, headings="random", seed=1)
+
+
+def traced_steps(sim: Simulation, steps: int, collector: bool = True) -> tuple[int, int]:
+    """(largest traced peak of one step, bytes held after the last) over ``steps`` steps;
+    ``collector=False`` runs them with Python's cyclic garbage collector off."""
+    if not collector:
+        gc.disable()
     tracemalloc.start()
     try:
         peak = 0
-        for _ in range(150):
+        for _ in range(steps):
             tracemalloc.reset_peak()
             sim.step()
             peak = max(peak, tracemalloc.get_traced_memory()[1])
-        held = tracemalloc.get_traced_memory()[0]
+        return peak, tracemalloc.get_traced_memory()[0]
     finally:
         tracemalloc.stop()
+        gc.enable()
+
+
+def test_a_low_ap_run_with_random_headings_stays_within_a_memory_bound():
+    """150 steps of ``LOW_AP``. Before streaming, a step's peak grew with the listed
+    pairs to 178 MB."""
+    sim = Simulation(LOW_AP)
+    peak, held = traced_steps(sim, 150)
     assert sim.step_count == 150 and len(sim.groups) > 1  # still matching unmerged maps
     assert peak < STEP_PEAK, f"a step peaked at {peak / 2**20:.0f} MB"
     assert held < STEP_PEAK
 
 
 def test_the_guard_at_low_ap_frees_old_map_versions_without_the_cyclic_collector():
-    """WS 8, AP 20, random headings, merge guard (maze61, 4 robots, 100 steps), with the
-    cyclic garbage collector off: a map version's caches (turned windows, one-hot
-    encodings) must go when the version does. A cache entry that referred back to its
-    windows kept 116 MB after 150 steps until a collection ran (15 MB once freed)."""
-    config = SimConfig(map="maze61", robots=4, ws=8, ap=20, headings="random", seed=1)
-    sim = Simulation(config.replace(merge_guard=True))
-    gc.disable()
-    tracemalloc.start()
-    try:
-        peak = 0
-        for _ in range(100):
-            tracemalloc.reset_peak()
-            sim.step()
-            peak = max(peak, tracemalloc.get_traced_memory()[1])
-        held = tracemalloc.get_traced_memory()[0]
-    finally:
-        tracemalloc.stop()
-        gc.enable()
+    """100 steps of ``LOW_AP`` with the merge guard and the cyclic garbage collector off:
+    a map version's caches (turned windows, one-hot encodings) must go when the version
+    does. A cache entry that referred back to its windows kept 116 MB after 150 steps
+    until a collection ran (15 MB once freed)."""
+    sim = Simulation(LOW_AP.replace(merge_guard=True))
+    peak, held = traced_steps(sim, 100, collector=False)
     assert sim.step_count == 100 and len(sim.groups) > 1 and sim.refusals  # the guard works
     assert peak < STEP_PEAK, f"a step peaked at {peak / 2**20:.0f} MB"
     assert held < STEP_PEAK
