@@ -20,13 +20,9 @@ from cslam_game import SimConfig, Simulation
 from cslam_game.core import guard, pair_matching
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.matching import candidate_windows
-from cslam_game.core.pair_matching import (
-    PairMatcher,
-    TranslationBests,
-    best_per_translation,
-    pairs_reaching,
-)
+from cslam_game.core.pair_matching import PairMatcher, TranslationBests, pairs_reaching
 from cslam_game.core.rotation import TurnCache, turn_windows
+from cslam_game.core.translation_rank import best_per_translation
 
 
 def naive_best_per_translation(pairs: np.ndarray) -> list[list[int]]:

@@ -32,7 +32,7 @@ from .family_rival import SpectraCache, contested
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import shift_correlation
 from .overlap import overlap_conflict_mask
-from .pair_matching import best_per_translation as candidates
+from .translation_rank import best_per_translation as candidates
 
 #: refuse when another conflict-free translation agrees on this share of the candidate's cells
 AMBIGUITY = 0.6
