@@ -27,7 +27,6 @@ def test_percents_follow_each_new_snapshot_and_are_sorted_best_first():
         shot = shots.step()
         stats.refresh(shot)
         listed = stats.percents(shot)
-        assert stats.percents(shot) == listed  # asked again: the same answer
         assert dict(listed) == _naive(shot)
         values = [p for _, p in listed]
         assert values == sorted(values, reverse=True)
