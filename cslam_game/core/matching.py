@@ -23,6 +23,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from .local_map import UNKNOWN, WALL
+from .onehot_budget import ONEHOT_ROWS
 
 #: a code no map holds: A's uninformative cells become it, so plain equality is agreement
 NEVER = -128
@@ -86,15 +87,17 @@ class Windows:
     cells: np.ndarray  #: (n, ws * ws) the windows' codes
     ws: int
     need: int
-    #: derived arrays (one-hot rows, packed bits, sure cells, what changed, turn stacks),
-    #: built on first use and dropped with the windows (one map version)
+    #: derived arrays (packed bits, sure cells, what changed, turn stacks), built on
+    #: first use and dropped with the windows (one map version); one-hot rows are
+    #: cached apart, within one budget for all lists (``onehot_budget``)
     _onehot: dict = field(default_factory=dict, compare=False, repr=False)
 
     def onehot(self, channels: int) -> np.ndarray:
-        """The windows as float32 one-hot rows (cached): see ``onehot``."""
-        got = self._onehot.get(channels)
+        """The windows as float32 one-hot rows (see ``onehot``), cached within the budget
+        all lists share (``onehot_budget``)."""
+        got = ONEHOT_ROWS.get(self, channels)
         if got is None:
-            got = self._onehot[channels] = onehot(self.cells, channels)
+            got = ONEHOT_ROWS.put(self, channels, onehot(self.cells, channels))
         return got
 
     def sure(self) -> np.ndarray:

@@ -1,0 +1,72 @@
+"""All window lists' one-hot rows share one memory budget, and it changes no result."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cslam_game import SimConfig, Simulation
+from cslam_game.core import onehot_budget
+from cslam_game.core.matching import candidate_windows, onehot
+from cslam_game.core.onehot_budget import OneHotBudget
+
+
+class Owner:
+    """Something that can die (what ``matching.Windows`` is to the budget)."""
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 5), st.integers(0, 2), st.integers(0, 40)), max_size=60))
+def test_the_budget_keeps_the_most_recently_used_arrays_within_its_bytes(calls):
+    """Against a naive model: a list of (owner, key, bytes), oldest use first."""
+    budget = OneHotBudget(budget=100)
+    owners = [Owner() for _ in range(6)]
+    model: list[tuple[int, int, int]] = []
+    for who, key, size in calls:
+        held = budget.get(owners[who], key)
+        entry = next((e for e in model if e[:2] == (who, key)), None)
+        assert (held is None) == (entry is None)
+        if entry is not None:
+            assert held.nbytes == entry[2]
+            model.remove(entry)
+            model.append(entry)
+            continue
+        budget.put(owners[who], key, np.zeros(size, np.uint8))
+        model.append((who, key, size))
+        while sum(e[2] for e in model) > 100 and len(model) > 1:
+            model.pop(0)
+        assert budget.bytes == sum(e[2] for e in model) and len(budget) == len(model)
+
+
+def test_an_owner_that_dies_takes_its_arrays_with_it():
+    budget = OneHotBudget(budget=1000)
+    owner, other = Owner(), Owner()
+    budget.put(owner, 3, np.zeros(100, np.uint8))
+    budget.put(other, 3, np.zeros(50, np.uint8))
+    del owner
+    assert budget.bytes == 50 and len(budget) == 1
+    reborn = Owner()  # may reuse the dead owner's id: it must not see the old array
+    assert budget.get(reborn, 3) is None
+
+
+def test_windows_rows_are_the_one_hot_encoding_and_stay_within_the_shared_budget():
+    rng = np.random.default_rng(0)
+    grids = [rng.integers(-1, 6, (30, 30)).astype(np.int8) for _ in range(40)]
+    lists = [candidate_windows(grid, 5, 1) for grid in grids]
+    for windows in lists:
+        rows = windows.onehot(7)
+        assert np.array_equal(rows, onehot(windows.cells, 7))
+        assert onehot_budget.ONEHOT_ROWS.bytes <= onehot_budget.BUDGET
+
+
+def test_a_run_is_the_same_when_every_one_hot_row_must_be_rebuilt(monkeypatch):
+    """A budget of one byte keeps one list at a time: the guarded low-AP run that
+    leans on the cached rows ends exactly as with the default budget."""
+    config = SimConfig(map="map3", robots=6, ws=5, ap=40, headings="random", merge_guard=True)
+    wide = Simulation(config).run().behaviour()
+    monkeypatch.setattr(onehot_budget, "ONEHOT_ROWS", OneHotBudget(budget=1))
+    monkeypatch.setattr("cslam_game.core.matching.ONEHOT_ROWS", onehot_budget.ONEHOT_ROWS)
+    tight = Simulation(config).run().behaviour()
+    assert tight == wide
+    assert len(onehot_budget.ONEHOT_ROWS) <= 1
