@@ -223,7 +223,7 @@ def test_reused_verdicts_leave_whole_runs_as_they_were():
         for keep in (True, False):
             sim = Simulation(config)
             if not keep:
-                sim._verdicts, sim._best_cleans = Forgetful(), Forgetful()
+                sim.proposer.verdicts, sim.proposer.best_cleans = Forgetful(), Forgetful()
             result = sim.run()
             maps = [(g.members, g.map.origin, g.map.grid.tobytes()) for g in sim.groups]
             runs.append((result.behaviour(), maps, sim.guarded_out, sim.refusals))

@@ -45,7 +45,7 @@ def test_confirmed_merges_on_a_perfect_maze_with_forty_robots_are_all_right():
     waiting for confirmation alone (no rivals from other maps) merges only right."""
     config = SimConfig(map=perfect_maze(33, 2), robots=40, seed=1, ap=80, merge_guard=True)
     sim = Simulation(config)
-    sim._other_maps = lambda ga, gb: (None, [])
+    sim.proposer.other_maps = lambda ga, gb: (None, [])
     result = sim.run()
     assert len(result.merges) == 39 and all(m.correct for m in result.merges)
     assert result.undone_merges == 0 and result.explored

@@ -118,11 +118,11 @@ def test_forty_robots_on_a_perfect_maze_merge_only_where_they_truly_overlap():
     right (the simulator's truth labels: both robots' true start cells)."""
     config = SimConfig(map=perfect_maze(33, 2), robots=40, seed=1, ap=80, merge_guard=True)
     pair_only = Simulation(config)  # the guard before issue 12 §2: rivals in the pair only,
-    pair_only._other_maps = lambda ga, gb: (None, [])  # merge at the first acceptance
-    pair_only._confirmed = lambda *placement: True
+    pair_only.proposer.other_maps = lambda ga, gb: (None, [])  # merge at the first acceptance
+    pair_only.proposer.confirmed = lambda *placement: True
     assert pair_only.run().wrong_merges >= 1
     family_only = Simulation(config)
-    family_only._confirmed = lambda *placement: True
+    family_only.proposer.confirmed = lambda *placement: True
     assert family_only.run().wrong_merges == 0
     result = Simulation(config).run()
     assert len(result.merges) == 39 and all(m.correct for m in result.merges)

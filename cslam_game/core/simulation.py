@@ -19,21 +19,18 @@ import numpy as np
 from ..config import SimConfig
 from .audit import choose_starts, run_result
 from .comm import Radio
-from .confirmation import Confirmations
 from .coordination import assign_targets
 from .directions import DIRECTIONS, Heading
-from .family_rival import SpectraCache
 from .groups import Group, compose, member_frames, members_of
-from .guard import Offsets, Verdict, best_clean, choose, clean_agreement
+from .guard_proposal import GuardProposer
 from .landmarks import table
 from .local_map import LocalMap
 from .matching import Match, Windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
-from .pair_matching import TranslationBests
 from .planning import Route, expect_searches, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
-from .rotation import TurnCache, start_turns, turn_pos, turn_windows
+from .rotation import TurnCache, start_turns, turn_pos
 from .sensing import sense
 from .turn_matching import TurnMatch, TurnMatcher
 from .window_table import WindowTable
@@ -256,22 +253,8 @@ class Simulation:
         #: count then: maps only gain knowledge (unknown -> known, yellow -> landmark) unless
         #: sensing overwrites a cell, so a conflict stays until the count changes
         self._refused: dict[tuple, int] = {}
-        #: the same for the merge guard: per (map uids, turn), the offsets that conflicted
-        self._guard_conflicts: dict[tuple, tuple[int, set]] = {}
-        #: the guard's last verdict per (map uids, turn), with both maps' versions and, when
-        #: the verdict asked the other live maps (``family_rival``), the family's epoch: a
-        #: pass after a merge proposes again every pair whose maps did not change
-        self._verdicts: dict[tuple, tuple[tuple[int, int], int | None, Verdict]] = {}
-        #: changes whenever a live map may have changed (a new step's sensing, a merge),
-        #: with the family test's transforms of the live maps kept for one such pass
-        self._family_epoch = 0
-        self._spectra = SpectraCache()
-        #: with random headings: the guard's candidates per (group keys, turn of B)
-        self._turned_bests: dict[tuple, TranslationBests] = {}
-        #: per (map uids, turn of B): the best conflict-free agreement, with the versions
-        self._best_cleans: dict[tuple, tuple[tuple[int, int], int]] = {}
-        #: the guard's placements waiting for new observations to confirm them
-        self._confirmations = Confirmations()
+        #: the merge guard's proposals and their caches (None without the guard)
+        self.proposer = GuardProposer(self) if self.guard else None
 
     # -- matching and merging ----------------------------------------------------
 
@@ -279,8 +262,8 @@ class Simulation:
         merged = True
         while merged:
             merged = False
-            self._family_epoch += 1  # sensing or a merge changed the live maps
-            self._spectra.new_pass()
+            if self.proposer is not None:
+                self.proposer.new_pass()  # sensing or a merge changed the live maps
             for ga, gb in self.unmerged_pairs():
                 match = self._match(ga, gb)
                 if match is not None and self._try_merge(ga, gb, match):
@@ -292,9 +275,6 @@ class Simulation:
         """Drop the matchers and cached matches of groups that merged or split away (a
         matcher may hold a long list of window pairs)."""
         live = {g.key for g in self.groups}
-        if len(self._turned_bests) > len(self.turns) * len(live) * (len(live) - 1) // 2:
-            for key in [k for k in self._turned_bests if not (k[0] in live and k[1] in live)]:
-                del self._turned_bests[key]
         if len(self._pair_matchers) > len(live) * (len(live) - 1) // 2:
             for cache in (self._pair_matchers, self._match_cache):
                 for key in [k for k in cache if not (k[0] in live and k[1] in live)]:
@@ -305,12 +285,8 @@ class Simulation:
                 del self._window_cache[uid]
                 self._window_tables.pop(uid, None)
             self._turn_cache.keep_only(maps)
-        if self.guard:
-            self._confirmations.keep_only({tuple(g.members) for g in self.groups})
-        for cache in (self._guard_conflicts, self._verdicts, self._best_cleans):
-            if len(cache) > 2 * len(self.turns) * len(maps) ** 2:
-                for key in [k for k in cache if not {k[0], k[1]} <= maps]:
-                    del cache[key]
+        if self.proposer is not None:
+            self.proposer.forget(live, maps)
 
     def _proposal(
         self, ga: Group, gb: Group, match: Match, b_map: LocalMap | None = None, turn: int = 0
@@ -329,92 +305,7 @@ class Simulation:
                 _frame_of(ga.map, match.a_window),
                 _frame_of(b_map, match.b_window),
             )
-        stamp = (ga.map.version, gb.map.version)
-        seen = self._verdicts.get((ga.map.uid, gb.map.uid, turn))
-        if seen is not None and seen[0] == stamp and seen[1] in (None, self._family_epoch):
-            return self._guard_verdict(ga, gb, b_map, turn, seen[2])  # nothing it read changed
-        if len(self.turns) == 1:
-            windows = (self._windows(ga.map), self._windows(gb.map))
-            pairs = self._pair_matchers[(ga.key, gb.key)].pairs_above(ga.map, gb.map, *windows)
-        else:  # B turned: each turn's candidates kept apart; rivals come from all four turns
-            base = self._windows(gb.map)
-            wb = turn_windows(base, gb.map.shape, self.config.landmarks, turn)
-            bests = self._turned_bests.get((ga.key, gb.key, turn))
-            if bests is None:
-                bests = self._turned_bests[(ga.key, gb.key, turn)] = TranslationBests(
-                    self.config.ws, self.need
-                )
-            pairs = bests.pairs(ga.map, b_map, self._windows(ga.map), wb, gb.map, base, turn)
-        rivals = self._rivals(ga.map, gb.map, turn)
-        known = self._guard_conflicts.get((ga.map.uid, gb.map.uid, turn))
-        if known is None or known[0] != self.inconsistencies:  # see _setup_headings_and_radio
-            known = self._guard_conflicts[(ga.map.uid, gb.map.uid, turn)] = (
-                self.inconsistencies,
-                Offsets(),
-            )
-        others, asked = self._other_maps(ga, gb)
-        verdict = choose(
-            ga.map, b_map, self.config.ws, pairs, self.config.guard_overlap, rivals, known[1],
-            others=others, spectra=self._spectra,
-        )  # fmt: skip
-        family = self._family_epoch if asked else None
-        self._verdicts[(ga.map.uid, gb.map.uid, turn)] = (stamp, family, verdict)
-        return self._guard_verdict(ga, gb, b_map, turn, verdict)
-
-    def _guard_verdict(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, verdict: Verdict):
-        """Count and record the guard's verdict; the proposal it accepts, or None."""
-        self.guarded_out += verdict.refused > 0  # the thesis's best match was refused
-        if verdict.first_refused is not None:
-            offset, agree, window_a, window_b, reason = verdict.first_refused
-            self.refused_merges += reason == "conflict"
-            self.record_refusal(ga, gb, b_map, offset, agree, window_a, window_b, turn, reason)
-        if verdict.offset is None or not self._confirmed(ga, gb, b_map, turn, verdict.offset):
-            return None
-        return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
-
-    def _confirmed(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, offset) -> bool:
-        """Has the guard's placement been confirmed by observations made since it first
-        accepted it (``core/confirmation.py``)?"""
-        key = (tuple(ga.members), tuple(gb.members), turn, offset)
-        agree = clean_agreement(ga.map, b_map, offset)
-        return self._confirmations.confirmed(key, self.step_count, agree)
-
-    def _other_maps(self, ga: Group, gb: Group):
-        """The guard's family (``family_rival``): the other live maps that A or B hear this
-        step (the radio), in every searched turn; asked for lazily. Returns the asking
-        function and a list that is non-empty once it was asked (the verdict then depends
-        on the family, see ``_verdicts``)."""
-        turned, asked = self._turn_cache.turned, []
-
-        def others() -> list[LocalMap]:
-            asked.append(True)
-            heard = self.radio.exchange
-            family = [g for g in self.groups if g is not ga and g is not gb]
-            return [
-                turned(g.map, k) for g in family if heard(ga, g) or heard(gb, g) for k in self.turns
-            ]
-
-        return others, asked
-
-    def _rivals(self, a: LocalMap, b: LocalMap, turn: int):
-        """The guard's rival from B's other turns (random headings; None with north
-        headings): asked for lazily, computed once."""
-        if len(self.turns) == 1:
-            return None
-
-        def best() -> int:
-            return max(self._best_clean(a, b, k) for k in self.turns if k != turn)
-
-        return best
-
-    def _best_clean(self, a: LocalMap, b: LocalMap, turn: int) -> int:
-        """``guard.best_clean`` of A against B turned, kept while neither map changes (each
-        of B's turns is the others' rival)."""
-        key, stamp = (a.uid, b.uid, turn), (a.version, b.version)
-        seen = self._best_cleans.get(key)
-        if seen is None or seen[0] != stamp:
-            seen = self._best_cleans[key] = (stamp, best_clean(a, self._turn_cache.turned(b, turn)))
-        return seen[1]
+        return self.proposer.propose(ga, gb, b_map, turn)
 
     def unmerged_pairs(self) -> list[tuple[Group, Group]]:
         gs = self.groups
