@@ -8,6 +8,8 @@ best are kept (``pair_matching._Keeper``), so a step's peak stays small.
 from __future__ import annotations
 
 import gc
+import subprocess
+import sys
 import tracemalloc
 from unittest import mock
 
@@ -57,6 +59,33 @@ def test_a_low_ap_run_with_random_headings_stays_within_a_memory_bound():
     assert sim.step_count == 150 and len(sim.groups) > 1  # still matching unmerged maps
     assert peak < STEP_PEAK, f"a step peaked at {peak / 2**20:.0f} MB"
     assert held < STEP_PEAK
+
+
+#: peak resident memory of the whole command below (it took 5.75 GB before streaming;
+#: about 90 MB now, of which ~40 MB are the interpreter and numpy)
+COMMAND_RSS = 512 * 2**20
+
+#: the issue's command, run whole in a child process that reports its own peak RSS
+_MEASURED = """
+import resource, sys
+from cslam_game.cli import main
+code = main(["run", "--map", "maze61", "--ws", "8", "--ap", "28", "--robots", "16",
+             "--headings", "random", "--quiet"])
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def test_the_low_ap_random_heading_command_runs_whole_within_a_resident_memory_bound():
+    """``cslam run --map maze61 --ws 8 --ap 28 --robots 16 --headings random`` (inside the
+    game's sliders) to its end: exit 0 and a peak RSS far below the 5.75 GB it took."""
+    done = subprocess.run(
+        [sys.executable, "-c", _MEASURED], capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0, done.stderr
+    assert "steps" in done.stdout  # the summary was printed
+    peak_kib = int(done.stderr.strip().splitlines()[-1])
+    assert peak_kib * 1024 < COMMAND_RSS, f"peak RSS {peak_kib // 1024} MB"
 
 
 def test_the_guard_at_low_ap_frees_old_map_versions_without_the_cyclic_collector():
