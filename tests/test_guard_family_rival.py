@@ -20,10 +20,12 @@ from cslam_game.core.family_rival import (
     clean_evidence,
     contested,
     placements,
+    size_class,
 )
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.mapfile import perfect_maze
 from cslam_game.core.matching import candidate_windows, required_agree
+from cslam_game.core.overlap import overlap_conflicts
 from cslam_game.core.pair_matching import pairs_reaching
 from tests.helpers import world
 from tests.test_guard_turns import explored
@@ -171,3 +173,52 @@ def test_the_pass_cache_follows_map_versions_and_keeps_within_its_budget():
     tiny = SpectraCache(budget=1)
     assert tiny.get(a, shape) is not tiny.get(a, shape)  # nothing kept, values still right
     assert (clean_evidence(tiny.get(a, shape), tiny.get(b, shape)) == after).all()
+
+
+@given(st.integers(1, 5000))
+def test_size_classes_hold_the_need_with_fast_factors_and_little_waste(n):
+    size = size_class(n)
+    assert size >= n and size >= 16
+    assert n <= 16 or size * 3 <= n * 4  # at most a third more than needed per side
+    rest = size
+    for p in (2, 3, 5):
+        while rest % p == 0:
+            rest //= p
+    assert rest == 1
+
+
+def naive_contested(a, b, offset, family, floor) -> bool:
+    """``contested`` from the guard's own evidence (``guard._clean``, each pair at its
+    own size), third map by third map."""
+    for c in family:
+        for o_cb in placements(c, b, floor, guard._clean(c, b)):
+            if overlap_conflicts(a, c, (offset[0] - o_cb[0], offset[1] - o_cb[1])):
+                return True
+        for o_ac in placements(a, c, floor, guard._clean(a, c)):
+            if overlap_conflicts(c, b, (offset[0] - o_ac[0], offset[1] - o_ac[1])):
+                return True
+    return False
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    local_maps(),
+    local_maps(),
+    st.lists(local_maps(), min_size=1, max_size=4),
+    st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
+    st.integers(1, 6),
+    st.booleans(),
+)
+def test_contested_equals_the_pairwise_reference_for_maps_of_any_sizes(
+    a, b, family, offset, floor, big
+):
+    """Third maps of mixed sizes (one grown large: its size class differs from the
+    others'), with and without a pass cache shared between calls."""
+    if big:
+        grown = np.pad(family[0].grid, ((0, 30), (0, 17)), constant_values=WALL)
+        family[0] = LocalMap(grown, family[0].origin)
+    expected = naive_contested(a, b, offset, family, floor)
+    cache = SpectraCache()
+    assert contested(a, b, offset, family, floor, cache) == expected
+    assert contested(a, b, offset, family, floor, cache) == expected  # from the cache
+    assert contested(a, b, offset, family, floor) == expected

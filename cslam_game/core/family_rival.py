@@ -41,23 +41,21 @@ def contested(
     """Does another map hold a placement agreeing on at least ``floor`` cells that
     contradicts B on A at ``offset``: B on some C, or some C on A?
 
-    Every correlation shares one transform size (twice the largest side among the maps,
-    rounded to a fast size), so each map's code planes are transformed once for both
-    sides and, through ``spectra``, once for every candidate of the same pass (before:
-    each pair of maps transformed both again; the values are the same).
+    Each third map C is correlated with A and with B at one size from a coarse ladder
+    (``size_class``) just above C's extent plus the larger of A's and B's, so C's code
+    planes are transformed once, A's and B's once per size on the ladder, and through
+    ``spectra`` once for every candidate of the same pass. (One size for the whole
+    family, twice its largest map, made every small map pay for the largest; the values
+    are the same at any size that holds the pair.)
     """
     family = [c for c in others if np.count_nonzero(c.grid >= WALL) >= floor]
     if not family:  # no C can agree on that many cells with anything
         return False
-    maps = [a, b, *family]
-    shape = (
-        fft_size(2 * max(m.shape[0] for m in maps) - 1),
-        fft_size(2 * max(m.shape[1] for m in maps) - 1),
-    )
     spectra = SpectraCache() if spectra is None else spectra
-    sa, sb = spectra.get(a, shape), spectra.get(b, shape)
+    rows, cols = max(a.shape[0], b.shape[0]), max(a.shape[1], b.shape[1])
     for c in family:
-        sc = spectra.get(c, shape)
+        shape = size_class(c.shape[0] + rows - 1), size_class(c.shape[1] + cols - 1)
+        sa, sb, sc = (spectra.get(m, shape) for m in (a, b, c))
         for o_cb in placements(c, b, floor, clean_evidence(sc, sb)):  # then C on A at offset - o_cb
             if overlap_conflicts(a, c, (offset[0] - o_cb[0], offset[1] - o_cb[1])):
                 return True
@@ -65,6 +63,16 @@ def contested(
             if overlap_conflicts(c, b, (offset[0] - o_ac[0], offset[1] - o_ac[1])):
                 return True
     return False
+
+
+def size_class(n: int) -> int:
+    """The smallest of 16, 20, 24, 32, 40, 48, 64, ... (2^k times 1, 1.25 or 1.5) holding
+    ``n``: few sizes, so a map's transforms serve many partners, each within 1.33x of
+    the need per side (and fast: only factors 2, 3 and 5)."""
+    need = max(n, 16)
+    power = 1 << (need - 1).bit_length()  # the smallest power of two holding it
+    half = power // 2
+    return next(size for size in (half * 5 // 4, half * 3 // 2, power) if size >= need)
 
 
 def placements(
@@ -85,23 +93,39 @@ def placements(
 
 class Spectra:
     """One map's code planes (each informative value, free cells, landmark cells) as
-    2-D real FFTs at a given size, for ``clean_evidence`` against any other map."""
+    2-D real FFTs at a given size, for ``clean_evidence`` against any other map; all
+    planes in one array, transformed by one call (not one per plane)."""
 
     def __init__(self, local: LocalMap, shape: tuple[int, int]):
         grid = local.grid
         self.shape = shape
-        self.codes = {int(v) for v in np.unique(grid[grid >= WALL])}
-        self.planes = {code: np.fft.rfft2(grid == code, shape) for code in self.codes}
-        self.free = np.fft.rfft2(free_mask(grid), shape)
-        self.landmark = np.fft.rfft2(grid >= 0, shape)
-        self.none = np.zeros_like(self.free)  #: the transform of an empty plane
+        codes = np.unique(grid[grid >= WALL]).tolist()
+        self.index = {int(code): k for k, code in enumerate(codes)}  #: code -> plane
+        planes = np.empty((len(codes) + 2, *grid.shape), bool)
+        np.equal(grid, np.array(codes, np.int8).reshape(-1, 1, 1), out=planes[: len(codes)])
+        planes[-2], planes[-1] = free_mask(grid), grid >= 0
+        self.stack = np.fft.rfft2(planes, shape)
+        self.none = np.zeros(self.stack.shape[1:], self.stack.dtype)  #: an empty plane
+
+    @property
+    def codes(self) -> set[int]:
+        return set(self.index)
+
+    @property
+    def free(self) -> np.ndarray:
+        return self.stack[-2]
+
+    @property
+    def landmark(self) -> np.ndarray:
+        return self.stack[-1]
 
     def wall(self) -> np.ndarray:
-        return self.planes.get(WALL, self.none)
+        k = self.index.get(WALL)
+        return self.none if k is None else self.stack[k]
 
     @property
     def nbytes(self) -> int:
-        return (len(self.planes) + 3) * self.none.nbytes
+        return self.stack.nbytes
 
 
 class SpectraCache:
@@ -136,11 +160,12 @@ def clean_evidence(x: Spectra, y: Spectra) -> np.ndarray:
     ``guard._clean``'s values (its ``overlap_evidence``: walls and equal landmarks agree;
     a wall on a free cell or two different landmarks conflict), laid out
     [dr % H, dc % W] at the spectra's size."""
-    common = x.codes & y.codes
-    same = sum((x.planes[c] * np.conj(y.planes[c]) for c in common if c >= 0), x.none)
-    walls = x.wall() * np.conj(y.wall())
-    clash = x.wall() * np.conj(y.free) + x.free * np.conj(y.wall())
-    clash = clash + x.landmark * np.conj(y.landmark) - same
-    agree = np.rint(np.fft.irfft2(same + walls, x.shape)).astype(np.int32)
-    conflicts = np.rint(np.fft.irfft2(clash, x.shape)).astype(np.int32)
+    common = (x.codes & y.codes) - {WALL}  # plane by plane: faster than one einsum here
+    same = sum((x.stack[x.index[c]] * np.conj(y.stack[y.index[c]]) for c in common), x.none)
+    wall_x, wall_y = x.wall(), y.wall()
+    sums = np.empty((2, *x.none.shape), x.none.dtype)
+    np.add(same, wall_x * np.conj(wall_y), out=sums[0])  # agreeing: equal codes
+    sums[1] = wall_x * np.conj(y.free) + x.free * np.conj(wall_y)  # conflicting: a wall on
+    sums[1] += x.landmark * np.conj(y.landmark) - same  # free, or two different landmarks
+    agree, conflicts = np.rint(np.fft.irfft2(sums, x.shape)).astype(np.int32)
     return np.where(conflicts == 0, agree, -1)
