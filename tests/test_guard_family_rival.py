@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cslam_game import SimConfig, Simulation
-from cslam_game.core import guard
+from cslam_game.core import family_rival, guard
 from cslam_game.core.family_rival import (
     Spectra,
     SpectraCache,
@@ -222,3 +222,60 @@ def test_contested_equals_the_pairwise_reference_for_maps_of_any_sizes(
     assert contested(a, b, offset, family, floor, cache) == expected
     assert contested(a, b, offset, family, floor, cache) == expected  # from the cache
     assert contested(a, b, offset, family, floor) == expected
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    local_maps(),
+    local_maps(),
+    st.lists(local_maps(), min_size=1, max_size=3),
+    st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
+    st.integers(1, 5),
+    st.lists(
+        st.tuples(st.integers(0, 4), st.integers(-3, 11), st.integers(-3, 11), CODES),
+        max_size=40,
+    ),
+)
+def test_bounds_kept_across_steps_never_hide_a_placement(a, b, family, offset, floor, news):
+    """Maps gaining knowledge step after step (unknown cells become known, maps grow), one
+    cache kept throughout as in a run: a pair the kept bound rules out truly has no
+    conflict-free shift reaching the floor, and each answer is the pairwise reference's."""
+    maps = [a, b, *family]
+    cache = SpectraCache()
+    for step in range(0, len(news) + 1, 8):
+        cache.new_pass()
+        assert contested(a, b, offset, family, floor, cache) == naive_contested(
+            a, b, offset, family, floor
+        )
+        for x in maps:
+            for y in maps:
+                cells = [np.count_nonzero(m.grid >= WALL) for m in (x, y)]
+                got = cache.bounds.evidence(
+                    x, y, *cells, floor, lambda x=x, y=y: guard._clean(x, y)
+                )
+                if got is None:
+                    assert guard._clean(x, y).max() < floor
+        for which, row, col, code in news[step : step + 8]:
+            local = maps[which % len(maps)]
+            r, c = row - local.origin[0], col - local.origin[1]  # frame coordinates
+            inside = 0 <= row < local.grid.shape[0] and 0 <= col < local.grid.shape[1]
+            if not inside or local.grid[row, col] == UNKNOWN:  # only gains knowledge
+                local.set(r, c, code)
+
+
+def test_a_third_map_far_below_the_floor_is_not_transformed_again(monkeypatch):
+    """Once a pair's best conflict-free agreement is known, the same maps (or maps that
+    gained too few cells to reach the floor) cost no new transform."""
+    a = explored(HOOKS, LEFT, (1, 1))
+    b = explored(HOOKS, RIGHT, (1, 5))
+    c = explored(HOOKS, [(1, 1), (2, 1), (3, 1)], (1, 1))  # a scrap of the left hook
+    floor = 1 + max(guard._clean(c, b).max(), guard._clean(a, c).max())
+    assert np.count_nonzero(c.grid >= WALL) >= floor  # C itself could hold that many
+    cache, made = SpectraCache(), []
+    real = family_rival.clean_evidence
+    monkeypatch.setattr(family_rival, "clean_evidence", lambda x, y: made.append(1) or real(x, y))
+    assert not contested(a, b, (0, 4), [c], floor, cache)
+    assert len(made) == 2 and len(cache.bounds) == 2  # C against B, A against C
+    cache.new_pass()
+    assert not contested(a, b, (0, 4), [c], floor, cache)
+    assert len(made) == 2  # both pairs ruled out by their kept bounds

@@ -48,18 +48,29 @@ def contested(
     family, twice its largest map, made every small map pay for the largest; the values
     are the same at any size that holds the pair.)
     """
-    family = [c for c in others if np.count_nonzero(c.grid >= WALL) >= floor]
+    others, informed = list(others), {}
+    for m in (a, b, *others):
+        informed[id(m)] = np.count_nonzero(m.grid >= WALL)
+    family = [c for c in others if informed[id(c)] >= floor]
     if not family:  # no C can agree on that many cells with anything
         return False
     spectra = SpectraCache() if spectra is None else spectra
     rows, cols = max(a.shape[0], b.shape[0]), max(a.shape[1], b.shape[1])
     for c in family:
         shape = size_class(c.shape[0] + rows - 1), size_class(c.shape[1] + cols - 1)
-        sa, sb, sc = (spectra.get(m, shape) for m in (a, b, c))
-        for o_cb in placements(c, b, floor, clean_evidence(sc, sb)):  # then C on A at offset - o_cb
+
+        def reaching(x: LocalMap, y: LocalMap, shape=shape):
+            """``placements`` of Y on X, none when the kept bound rules them all out."""
+            clean = spectra.bounds.evidence(
+                x, y, informed[id(x)], informed[id(y)], floor,
+                lambda: clean_evidence(spectra.get(x, shape), spectra.get(y, shape)),
+            )  # fmt: skip
+            return () if clean is None else placements(x, y, floor, clean)
+
+        for o_cb in reaching(c, b):  # then C on A at offset - o_cb
             if overlap_conflicts(a, c, (offset[0] - o_cb[0], offset[1] - o_cb[1])):
                 return True
-        for o_ac in placements(a, c, floor, clean_evidence(sa, sc)):  # then B on C at offset - o_ac
+        for o_ac in reaching(a, c):  # then B on C at offset - o_ac
             if overlap_conflicts(c, b, (offset[0] - o_ac[0], offset[1] - o_ac[1])):
                 return True
     return False
@@ -139,6 +150,8 @@ class SpectraCache:
         self.budget = budget
         self._kept: dict[tuple, Spectra] = {}
         self._bytes = 0
+        #: kept across passes: what each pair's evidence allowed (see ``BestBounds``)
+        self.bounds = BestBounds()
 
     def new_pass(self) -> None:
         self._kept.clear()
@@ -153,6 +166,42 @@ class SpectraCache:
                 self._kept[key] = got
                 self._bytes += got.nbytes
         return got
+
+
+class BestBounds:
+    """Upper bounds on each ordered pair of maps' best conflict-free agreement, kept
+    across steps: most third maps cannot reach the family test's floor anywhere, and
+    this says so without transforming them again.
+
+    While a map keeps its uid its cells only gain knowledge (a cell sensing overwrites
+    makes the guard give the group a new map, ``pair_matching.TranslationBests`` relies
+    on the same): a shift that conflicted still does, and a conflict-free shift gains at
+    most one agreeing cell per cell either map newly knows. So a pair's best then, plus
+    the informative cells both maps gained since, bounds its best now (a shift without
+    overlap then started from 0).
+    """
+
+    def __init__(self):
+        #: (X uid, Y uid) -> (best clean agreement, X's and Y's informative cells then)
+        self._seen: dict[tuple[int, int], tuple[int, int, int]] = {}
+
+    def evidence(self, x: LocalMap, y: LocalMap, x_cells: int, y_cells: int, floor: float, make):
+        """``make()`` (the pair's ``clean_evidence``) recorded, or None when the kept bound
+        shows no shift can reach ``floor``; ``x_cells``/``y_cells``: informative cells now."""
+        seen = self._seen.get((x.uid, y.uid))
+        if seen is not None and seen[0] + (x_cells - seen[1]) + (y_cells - seen[2]) < floor:
+            return None
+        clean = make()
+        self._seen[(x.uid, y.uid)] = (max(int(clean.max(initial=0)), 0), x_cells, y_cells)
+        return clean
+
+    def keep_only(self, uids: set[int]) -> None:
+        """Forget pairs with a map that is gone (merged, replaced, or a turned copy)."""
+        for key in [k for k in self._seen if not (k[0] in uids and k[1] in uids)]:
+            del self._seen[key]
+
+    def __len__(self) -> int:
+        return len(self._seen)
 
 
 def clean_evidence(x: Spectra, y: Spectra) -> np.ndarray:

@@ -160,6 +160,7 @@ class GuardProposer:
             for key in [k for k in self.turned_bests if not (k[0] in live and k[1] in live)]:
                 del self.turned_bests[key]
         self.confirmations.keep_only({tuple(g.members) for g in self.sim.groups})
+        self.spectra.bounds.keep_only(maps)
         for cache in (self.conflicts, self.verdicts, self.best_cleans):
             if len(cache) > 2 * turns * len(maps) ** 2:
                 for key in [k for k in cache if not {k[0], k[1]} <= maps]:
