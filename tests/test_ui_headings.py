@@ -15,9 +15,10 @@ from cslam_game.config import SimConfig
 from cslam_game.core.landmarks import true_landmarks
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.rotation import turn_grid, turn_index, turned_map
-from cslam_game.ui import palette
+from cslam_game.ui import hud, palette
 from cslam_game.ui.layout import map_box
-from cslam_game.ui.panels_view import frame_note
+from cslam_game.ui.names import ranges
+from cslam_game.ui.panels_view import frame_note, frame_notes
 from cslam_game.ui.snapshot import MapView
 from cslam_game.ui.stats import best_percent
 
@@ -209,3 +210,34 @@ def test_best_match_in_the_status_bar_searches_the_turns_with_random_headings():
     b = MapView(turn_grid(grid, "thesis", 1), (0, 0), 2, 1, (1,))
     assert best_percent(a, b, 7, (0, 1, 2, 3)) == 100.0  # B turned 3 more times is A
     assert best_percent(a, b, 7) < 100.0
+
+
+def test_small_turned_panels_keep_their_robot_numbers_and_shorten_the_turn_note(monkeypatch):
+    """16 robots with random headings at 1280x800: sixteen small panels. Each title must
+    still name its robots whole (the turn note shortens first: "turned 90°", "90°"), and
+    the note drawn must say the panel's true turn."""
+    drawn: list[tuple[str, tuple[int, int]]] = []
+    real = hud.Text.draw
+
+    def record(self, target, text, pos, *args, **kwargs):
+        drawn.append((text, tuple(pos)))
+        return real(self, target, text, pos, *args, **kwargs)
+
+    config = SimConfig(map="maze121", robots=16, seed=0, headings="random")
+    app = scenes.headless_app(config, (1280, 800))
+    try:
+        app.update(0.0)
+        shot = app.snapshot
+        entries = app.entries(shot)
+        cells, _ = app.panel_geometry(app.layout.panels, entries)
+        monkeypatch.setattr(hud.Text, "draw", record)
+        app.draw()
+        for entry, cell in zip(entries, cells):
+            title = [t for t, (x, y) in drawn if y == cell.y + 2 and cell.x <= x < cell.right]
+            names = ranges([m + 1 for m in entry.view.members])
+            degrees = f"{90 * (entry.view.turn % 4)}°"
+            assert any(t.endswith(names) for t in title), (title, names)
+            assert any(t in frame_notes(entry.view.turn) for t in title), title
+            assert all("…" not in t for t in title) and any(t.endswith(degrees) for t in title)
+    finally:
+        app.close()

@@ -5,7 +5,9 @@ from __future__ import annotations
 from golden import scenes
 
 from cslam_game.config import SimConfig
-from cslam_game.ui.gamelog import DIVIDER, GameLog
+from cslam_game.core.result import MergeRecord, RefusalRecord
+from cslam_game.ui.gamelog import DIVIDER, GameLog, merge_line, refusal_line, undone_line
+from cslam_game.ui.names import ranges
 
 
 def test_a_restart_after_steps_leaves_one_divider_and_placing_robots_none():
@@ -51,3 +53,27 @@ def test_the_wheel_over_the_log_scrolls_it():
         assert app.log.scroll == 0
     finally:
         app.close()
+
+
+def test_log_lines_name_large_groups_by_runs_of_robot_numbers():
+    """A merge of robot 2 into eleven others and its refusals: "1, 3-12 + 2", not eleven
+    numbers (the log's column is narrow)."""
+    many = tuple(n for n in range(1, 13) if n != 2)
+    merge = MergeRecord(
+        step=153, robots=(1, 2), percent=92.0, offset=(0, 0), correct=True, members=(many, (2,))
+    )
+    assert merge_line(merge, 11)[0] == "#11 step 153: 1, 3-12 + 2 at 92%, correct"
+    assert undone_line(merge, 160)[0] == "step 160: merge of 1, 3-12 + 2 (step 153) undone"
+    refusal = RefusalRecord(
+        step=145, robots=(1, 2), members=(many, (2,)), percent=100.0, offset=(1, 1),
+        rotation=None, conflicts=88, cells=(), window_a=(0, 0), window_b=(0, 0),
+    )  # fmt: skip
+    assert (
+        refusal_line(refusal)[0] == "step 145: 1, 3-12 + 2 at 100 %: refused, 88 conflicting cells"
+    )
+    assert [ranges(x) for x in ([4], [1, 2], [1, 2, 3], [5, 1, 2, 9])] == [
+        "4",
+        "1, 2",
+        "1-3",
+        "1, 2, 5, 9",
+    ]

@@ -10,6 +10,7 @@ from golden.scenes import stepped_app as stepped
 from cslam_game.config import SimConfig
 from cslam_game.ui import palette
 from cslam_game.ui.controller import FLASH_STEPS
+from cslam_game.ui.names import ranges
 
 #: README's first run: map1, seed 0; the engine refuses merges here (issue 11's example)
 CONFIG = SimConfig(map="map1", robots=5, seed=0)
@@ -26,8 +27,7 @@ def test_every_refusal_has_one_log_line_and_the_counts_agree():
         lines = [line for line, colour in app.log if "refused" in line]
         assert len(lines) == len(sim.refusals)
         first = sim.refusals[0]
-        a = ",".join(map(str, first.members[0]))
-        b = ",".join(map(str, first.members[1]))
+        a, b = ranges(first.members[0]), ranges(first.members[1])
         assert lines[0] == (
             f"step {first.step}: {a} + {b} at {first.percent:.0f} %: refused, "
             f"{first.conflicts} conflicting cell{'s' * (first.conflicts != 1)}"

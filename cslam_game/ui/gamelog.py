@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from ..core.result import MergeRecord, RefusalRecord
 from ..wording import counted
 from . import palette
+from .names import ranges
 
 LOG_LINES = 200
 #: the text of the line a restart leaves between two runs
@@ -73,11 +74,10 @@ class GameLog:
         return iter(self.lines)
 
 
-def members_text(rec: MergeRecord) -> tuple[str, str]:
-    """The robots of both sides of a merge, as the log names them ("1,5" and "4")."""
-    a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
-    b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
-    return a, b
+def members_text(rec: MergeRecord | RefusalRecord) -> tuple[str, str]:
+    """The robots of both sides of a merge or refusal, as the log names them ("1, 3-12"
+    and "2": a group of many robots stays short)."""
+    return ranges(rec.members[0] or (rec.robots[0],)), ranges(rec.members[1] or (rec.robots[1],))
 
 
 def merge_line(rec: MergeRecord, number: int | None = None) -> tuple[str, Colour]:
@@ -97,8 +97,7 @@ def undone_line(rec: MergeRecord, step: int) -> tuple[str, Colour]:
 
 def refusal_line(rec: RefusalRecord) -> tuple[str, Colour]:
     """``step 37: 1 + 3 at 80 %: refused, 2 conflicting cells`` (or the guard's reason)."""
-    a = ",".join(map(str, rec.members[0] or (rec.robots[0],)))
-    b = ",".join(map(str, rec.members[1] or (rec.robots[1],)))
+    a, b = members_text(rec)
     if rec.reason == "conflict":
         why = f"refused, {counted(rec.conflicts, 'conflicting cell')}"
     else:

@@ -13,6 +13,7 @@ import pygame
 
 from ..core.result import RefusalRecord
 from . import conflicts, hud, layout, palette, render
+from .names import ranges
 from .snapshot import MapView, MergeEvent, Snapshot
 from .truemap_view import inside
 
@@ -30,17 +31,9 @@ def frame_note(turn: int) -> str:
     return f"frame turned {90 * (turn % 4)}°"
 
 
-def ranges(numbers: list[int]) -> str:
-    """``1, 3-6, 9``: robot numbers with runs shortened (a title of 16 robots stays short)."""
-    parts: list[str] = []
-    for n in sorted(numbers):
-        if parts and parts[-1][1] == n - 1:
-            parts[-1] = (parts[-1][0], n)
-        else:
-            parts.append((n, n))
-    return ", ".join(
-        str(a) if a == b else f"{a}, {b}" if b == a + 1 else f"{a}-{b}" for a, b in parts
-    )
+def frame_notes(turn: int) -> tuple[str, ...]:
+    """``frame_note`` and shorter wordings of it, longest first (small panels)."""
+    return frame_note(turn), f"turned {90 * (turn % 4)}°", f"{90 * (turn % 4)}°"
 
 
 def entries(shot: Snapshot, flashes: Sequence[MergeEvent]) -> list[Entry]:
@@ -171,14 +164,17 @@ class PanelsView:
         tells the viewer how to hold it against the true map.
         """
         right = cell.right - 4
-        if turned:
-            note = frame_note(entry.view.turn)
-            right -= self.text.width(note, hud.SMALL)
-            self.text.draw(target, note, (right, cell.y + 2), hud.SMALL, palette.TEXT_DIM)
-            right -= 8
         x = cell.x + 4
-        side = self.text.px(10)
         names = ranges([m + 1 for m in entry.view.members])
+        if turned:  # the longest wording that leaves the robot numbers room
+            room = right - x - 10 - self.text.width(names, hud.SMALL)
+            widest = [self.text.width(n, hud.SMALL) for n in frame_notes(3)]  # one wording
+            form = next((k for k, w in enumerate(widest) if w <= room), len(widest) - 1)
+            note = frame_notes(entry.view.turn)[form]  # for every turn, room as for "270°"
+            at = right - self.text.width(note, hud.SMALL)
+            self.text.draw(target, note, (at, cell.y + 2), hud.SMALL, palette.TEXT_DIM)
+            right -= widest[form] + 8
+        side = self.text.px(10)
         plural = "s" if len(entry.view.members) > 1 else ""
         chips = len(entry.view.members) * (side + 2)
         if x + chips + self.text.width(f"robot{plural} {names}", hud.SMALL) < right:
