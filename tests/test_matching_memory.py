@@ -11,9 +11,11 @@ import gc
 import subprocess
 import sys
 import tracemalloc
+from pathlib import Path
 from unittest import mock
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -65,17 +67,21 @@ def test_a_low_ap_run_with_random_headings_stays_within_a_memory_bound():
 #: about 90 MB now, of which ~40 MB are the interpreter and numpy)
 COMMAND_RSS = 512 * 2**20
 
-#: the issue's command, run whole in a child process that reports its own peak RSS
+#: the issue's command, run whole in a child process that reports its own peak RSS in KiB:
+#: the kernel's high-water mark of its address space (``VmHWM``; ``ru_maxrss`` would
+#: count the forking test process too, whose pages the child held before its exec)
 _MEASURED = """
-import resource, sys
+import sys
 from cslam_game.cli import main
 code = main(["run", "--map", "maze61", "--ws", "8", "--ap", "28", "--robots", "16",
              "--headings", "random", "--quiet"])
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+with open("/proc/self/status") as status:
+    print(next(line.split()[1] for line in status if line.startswith("VmHWM")), file=sys.stderr)
 sys.exit(code)
 """
 
 
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads Linux's VmHWM")
 def test_the_low_ap_random_heading_command_runs_whole_within_a_resident_memory_bound():
     """``cslam run --map maze61 --ws 8 --ap 28 --robots 16 --headings random`` (inside the
     game's sliders) to its end: exit 0 and a peak RSS far below the 5.75 GB it took."""
