@@ -5,7 +5,7 @@ import pytest
 
 from cslam_game.core.landmarks import table
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
-from cslam_game.core.merging import frame_offset, merge
+from cslam_game.core.merging import conflicts, frame_offset, merge
 from cslam_game.core.sensing import sense
 from tests.helpers import assert_map_matches_truth, world
 
@@ -88,3 +88,31 @@ def test_frame_offset_from_array_shift():
     b = LocalMap(np.zeros((3, 3), np.int8), (2, 0))
     # B's array cell (0, 0) lies on A's (2, 3): B frame (-2, 0) == A frame (1, 1)
     assert frame_offset(a, b, (2, 3)) == (3, 1)
+
+
+def plain_conflict(x: int, y: int) -> bool:
+    """SPEC's rule for one cell pair, in plain Python."""
+    free_x, free_y = x == YELLOW or x >= 0, y == YELLOW or y >= 0
+    return (x == WALL and free_y) or (y == WALL and free_x) or (x >= 0 and y >= 0 and x != y)
+
+
+def test_the_conflict_table_holds_the_rule_for_every_pair_of_codes():
+    codes = np.arange(256, dtype=np.uint8).view(np.int8)
+    for x in codes.tolist():
+        row = conflicts(np.full(256, x, np.int8), codes)
+        assert row.tolist() == [plain_conflict(x, y) for y in codes.tolist()]
+
+
+def test_conflicts_of_sliced_grids_are_the_cell_by_cell_rule():
+    """Overlaps are slices of larger maps (not contiguous): the table reads them as they are."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        a = rng.integers(-3, 16, size=(12, 15)).astype(np.int8)
+        b = rng.integers(-3, 16, size=(9, 11)).astype(np.int8)
+        sub_a, sub_b = a[2:9, 3:13:2], b[1:8, 0:10:2]
+        got = conflicts(sub_a, sub_b)
+        want = [
+            [plain_conflict(x, y) for x, y in zip(ra, rb)]
+            for ra, rb in zip(sub_a.tolist(), sub_b.tolist())
+        ]
+        assert got.shape == sub_a.shape and got.tolist() == want

@@ -37,12 +37,34 @@ def overlay(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> Overlay:
     return Overlay(canvas_a, canvas_b, (-top, -left))
 
 
-def conflicts(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cells where two aligned grids contradict each other."""
+def conflicts_by_rule(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cells where two aligned grids contradict each other: a wall against a free cell
+    (yellow or landmark), or two different landmark values."""
     free_a = (a == YELLOW) | (a >= 0)
     free_b = (b == YELLOW) | (b >= 0)
     wall_vs_free = ((a == WALL) & free_b) | ((b == WALL) & free_a)
     return wall_vs_free | ((a >= 0) & (b >= 0) & (a != b))
+
+
+def _pair_table(rule) -> np.ndarray:
+    """``rule`` for every pair of int8 codes, indexed by (A's byte << 8) | B's byte."""
+    codes = np.arange(256, dtype=np.uint8).view(np.int8)
+    grid_a, grid_b = np.meshgrid(codes, codes, indexing="ij")
+    table = rule(grid_a, grid_b).ravel()
+    table.flags.writeable = False
+    return table
+
+
+#: ``conflicts_by_rule`` of every code pair: a guarded swarm tests ~1,000 small overlaps
+#: a step, where one table look-up costs a third of the rule's ten array operations
+CONFLICTS = _pair_table(conflicts_by_rule)
+
+
+def conflicts(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cells where two aligned int8 grids contradict each other (``conflicts_by_rule``)."""
+    index = a.view(np.uint8).astype(np.uint16) << 8
+    index |= b.view(np.uint8)
+    return CONFLICTS.take(index)
 
 
 def union(a: np.ndarray, b: np.ndarray) -> np.ndarray:
