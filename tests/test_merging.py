@@ -5,7 +5,7 @@ import pytest
 
 from cslam_game.core.landmarks import table
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
-from cslam_game.core.merging import conflicts, frame_offset, merge
+from cslam_game.core.merging import AGREES, conflicts, frame_offset, merge, pair_codes
 from cslam_game.core.sensing import sense
 from tests.helpers import assert_map_matches_truth, world
 
@@ -96,11 +96,13 @@ def plain_conflict(x: int, y: int) -> bool:
     return (x == WALL and free_y) or (y == WALL and free_x) or (x >= 0 and y >= 0 and x != y)
 
 
-def test_the_conflict_table_holds_the_rule_for_every_pair_of_codes():
+def test_the_pair_tables_hold_the_rules_for_every_pair_of_codes():
     codes = np.arange(256, dtype=np.uint8).view(np.int8)
     for x in codes.tolist():
         row = conflicts(np.full(256, x, np.int8), codes)
         assert row.tolist() == [plain_conflict(x, y) for y in codes.tolist()]
+        agree = AGREES.take(pair_codes(np.full(256, x, np.int8), codes))
+        assert agree.tolist() == [x == y and x >= WALL for y in codes.tolist()]
 
 
 def test_conflicts_of_sliced_grids_are_the_cell_by_cell_rule():

@@ -31,7 +31,8 @@ import numpy as np
 from .family_rival import SpectraCache, contested
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import shift_correlation
-from .overlap import overlap_conflict_mask
+from .merging import AGREES, CONFLICTS
+from .overlap import overlap_pairs
 from .translation_rank import best_per_translation as candidates
 
 #: refuse when another conflict-free translation agrees on this share of the candidate's cells
@@ -178,16 +179,10 @@ def _first_refused(ranked: np.ndarray, first: tuple | None, k: int) -> tuple | N
 def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:
     """Agreeing cells (walls, equal landmarks) of B laid on A at ``offset``; -1 if any cell
     of the overlap conflicts (``merging.conflicts``)."""
-    mask, (top, left) = overlap_conflict_mask(a, b, offset)
-    if mask.any():
+    pairs, _ = overlap_pairs(a, b, offset)
+    if CONFLICTS.take(pairs).any():
         return -1
-    if mask.size == 0:
-        return 0
-    h, w = mask.shape
-    ra, ca = top + a.origin[0], left + a.origin[1]
-    rb, cb = top - offset[0] + b.origin[0], left - offset[1] + b.origin[1]
-    sub_a, sub_b = a.grid[ra : ra + h, ca : ca + w], b.grid[rb : rb + h, cb : cb + w]
-    return int(np.count_nonzero((sub_a == sub_b) & (sub_a >= WALL)))
+    return int(np.count_nonzero(AGREES.take(pairs)))
 
 
 def _clean(a: LocalMap, b: LocalMap) -> np.ndarray:

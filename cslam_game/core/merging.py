@@ -60,11 +60,20 @@ def _pair_table(rule) -> np.ndarray:
 CONFLICTS = _pair_table(conflicts_by_rule)
 
 
-def conflicts(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cells where two aligned int8 grids contradict each other (``conflicts_by_rule``)."""
+#: both cells informative (wall or landmark) and equal: they agree (SPEC "Matching")
+AGREES = _pair_table(lambda a, b: (a == b) & (a >= WALL))
+
+
+def pair_codes(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Each cell pair of two aligned int8 grids as one index into ``CONFLICTS``/``AGREES``."""
     index = a.view(np.uint8).astype(np.uint16) << 8
     index |= b.view(np.uint8)
-    return CONFLICTS.take(index)
+    return index
+
+
+def conflicts(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cells where two aligned int8 grids contradict each other (``conflicts_by_rule``)."""
+    return CONFLICTS.take(pair_codes(a, b))
 
 
 def union(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -27,9 +27,7 @@ class OneHotBudget:
     def __init__(self, budget: int = BUDGET):
         self.budget = budget
         self.bytes = 0
-        self._held: OrderedDict[tuple[int, object], tuple[weakref.ref, np.ndarray]] = (
-            OrderedDict()
-        )
+        self._held: OrderedDict[tuple[int, object], tuple[weakref.ref, np.ndarray]] = OrderedDict()
 
     def get(self, owner: object, key: object) -> np.ndarray | None:
         """The array cached for ``owner`` under ``key``, or None; marks it used."""

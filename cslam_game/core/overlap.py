@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .local_map import LocalMap
-from .merging import conflicts
+from .merging import CONFLICTS, pair_codes
 
 
 def overlap_conflicts(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> bool:
@@ -33,15 +33,22 @@ def conflict_cells(a: LocalMap, b: LocalMap, offset: tuple[int, int], limit: int
 
 def overlap_conflict_mask(a: LocalMap, b: LocalMap, offset: tuple[int, int]):
     """The conflict mask of the overlap and the frame cell (in A) of its top-left corner."""
+    pairs, corner = overlap_pairs(a, b, offset)
+    return CONFLICTS.take(pairs), corner
+
+
+def overlap_pairs(a: LocalMap, b: LocalMap, offset: tuple[int, int]):
+    """The overlap's cell pairs (``merging.pair_codes``: index ``CONFLICTS`` or ``AGREES``
+    with them) and the frame cell (in A) of its top-left corner."""
     at, al, ab, ar = a.frame_bounds()
     bt, bl, bb, br = b.frame_bounds()
     top, left = max(at, bt + offset[0]), max(al, bl + offset[1])
     bottom, right = min(ab, bb + offset[0]), min(ar, br + offset[1])
     if top >= bottom or left >= right:
-        return np.zeros((0, 0), dtype=bool), (0, 0)
+        return np.zeros((0, 0), dtype=np.uint16), (0, 0)
     sub_a = a.grid[top - at : bottom - at, left - al : right - al]
     sub_b = b.grid[
         top - offset[0] - bt : bottom - offset[0] - bt,
         left - offset[1] - bl : right - offset[1] - bl,
     ]
-    return conflicts(sub_a, sub_b), (top, left)
+    return pair_codes(sub_a, sub_b), (top, left)
