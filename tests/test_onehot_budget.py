@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -70,3 +72,32 @@ def test_a_run_is_the_same_when_every_one_hot_row_must_be_rebuilt(monkeypatch):
     tight = Simulation(config).run().behaviour()
     assert tight == wide
     assert len(onehot_budget.ONEHOT_ROWS) <= 1
+
+
+def test_threads_sharing_the_budget_keep_its_bytes_exact():
+    """The game steps its run in a worker thread: puts, gets and owners dying from
+    several threads at once leave the count equal to what is held, within the budget."""
+    budget = OneHotBudget(budget=4000)
+    errors: list[BaseException] = []
+
+    def work(seed: int) -> None:
+        rng = np.random.default_rng(seed)
+        owners = [Owner() for _ in range(8)]
+        try:
+            for _ in range(3000):
+                k = int(rng.integers(8))
+                if rng.random() < 0.1:
+                    owners[k] = Owner()  # the old owner dies (its arrays go)
+                elif budget.get(owners[k], 0) is None:
+                    budget.put(owners[k], 0, np.zeros(int(rng.integers(1, 400)), np.uint8))
+        except BaseException as error:  # noqa: BLE001 - reported by the main thread
+            errors.append(error)
+
+    threads = [threading.Thread(target=work, args=(seed,)) for seed in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not errors
+    held = sum(entry[1].nbytes for entry in budget._held.values())
+    assert budget.bytes == held and held <= budget.budget
