@@ -14,7 +14,7 @@ it made, so it stays exact.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -69,6 +69,9 @@ class _Checked(_Seen):
     floors: np.ndarray | None
     #: per turn, the row of ``above`` that is its best pair (``_best_rows``)
     best: dict
+    #: the guard's candidates from ``above`` once ranked (``pairs_above``), carried to the
+    #: next comparison while ``above`` stays the same list
+    ranked: list = field(default_factory=list, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -129,8 +132,9 @@ class PairMatcher:
         if floors is _SAME:  # no kept pair changed and none was added: last step's verdict
             best = seen.best
             self._checked = _Checked(
-                a.uid, b.uid, len(a.log), len(b.log), *bounds, seen.above, seen.floors, best
-            )
+                a.uid, b.uid, len(a.log), len(b.log), *bounds, seen.above, seen.floors, best,
+                seen.ranked,
+            )  # fmt: skip
         else:
             best = _best_rows(above, b, stack, self.ws)
             if self.keeps(wa, stack.windows) and floors is not False:
@@ -156,8 +160,10 @@ class PairMatcher:
         seen = self._checked
         if seen is not None and (seen.uid_a, seen.uid_b) == (a.uid, b.uid):
             current = (seen.cursor_a, seen.cursor_b) == (len(a.log), len(b.log))
-            if current and seen.floors is None:  # every pair reaching AP
-                return seen.above[:, [0, 1, 2, 3, 5]]
+            if current and seen.floors is None:  # every pair reaching AP, ranked once
+                if not seen.ranked:
+                    seen.ranked.append(best_per_translation(seen.above[:, [0, 1, 2, 3, 5]]))
+                return seen.ranked[0]
         return self._bests.pairs(a, b, wa, wb)
 
     def _update(self, a, b, wa, stack: TurnStack, seen: _Checked | None):
