@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import threading
 
 import numpy as np
@@ -47,6 +48,7 @@ def test_an_owner_that_dies_takes_its_arrays_with_it():
     budget.put(owner, 3, np.zeros(100, np.uint8))
     budget.put(other, 3, np.zeros(50, np.uint8))
     del owner
+    assert budget.get(other, 3) is not None  # the next use lets the dead owner's go
     assert budget.bytes == 50 and len(budget) == 1
     reborn = Owner()  # may reuse the dead owner's id: it must not see the old array
     assert budget.get(reborn, 3) is None
@@ -101,3 +103,25 @@ def test_threads_sharing_the_budget_keep_its_bytes_exact():
     assert not errors
     held = sum(entry[1].nbytes for entry in budget._held.values())
     assert budget.bytes == held and held <= budget.budget
+
+
+def test_an_owners_death_runs_no_python_code():
+    """A sweep worker's SIGTERM raises SystemExit in whatever Python code runs: inside a
+    weak reference's callback it would be printed as "Exception ignored" and lost (the
+    worker would not stop). So an owner's death only calls a C function."""
+    budget = OneHotBudget()
+    owner = Owner()
+    budget.put(owner, 0, np.zeros(4, np.uint8))
+    calls: list[str] = []
+
+    def profile(frame, event, arg) -> None:
+        if event == "call":
+            calls.append(frame.f_code.co_filename)
+
+    sys.setprofile(profile)
+    try:
+        del owner
+    finally:
+        sys.setprofile(None)
+    assert not [name for name in calls if name.endswith("onehot_budget.py")]
+    assert len(budget) == 0  # and its array went at the next use

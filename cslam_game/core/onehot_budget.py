@@ -6,7 +6,8 @@ cached inside each list they grew with the number of live maps and their size:
 hundreds of megabytes on a 121x121 maze at WS 8, gigabytes for many large maps.
 Here all lists share one budget; past it the rows used least recently are dropped
 (and rebuilt if asked for again), so a result never changes, only the time of a
-rebuild. Rows of a list that dies go with it (a weak reference, no cycle).
+rebuild. Rows of a list that dies go at the next use of the budget (a weak reference,
+no cycle).
 """
 
 from __future__ import annotations
@@ -25,19 +26,24 @@ class OneHotBudget:
     """Cached arrays keyed by (owner, key), least recently used first, within ``budget``
     bytes (one array larger than the budget is kept alone until the next one).
 
-    Locked (re-entrantly: an owner's death may run ``_drop`` inside ``put``), as the
-    game steps its run in a worker thread and an owner may die in any thread.
+    An owner's death only appends its weak reference to a list (a C call, not Python
+    code: a signal's exception, a sweep worker's SIGTERM, cannot land in it and be
+    lost); its arrays go at the next use of the budget. Locked, as the game steps its
+    run in a worker thread.
     """
 
     def __init__(self, budget: int = BUDGET):
         self.budget = budget
         self.bytes = 0
-        self._lock = threading.RLock()
+        self._lock = threading.Lock()
         self._held: OrderedDict[tuple[int, object], tuple[weakref.ref, np.ndarray]] = OrderedDict()
+        self._dead: list[weakref.ref] = []  #: references whose owner died
+        self._slots: dict[int, tuple[int, object]] = {}  #: id of a held reference -> slot
 
     def get(self, owner: object, key: object) -> np.ndarray | None:
         """The array cached for ``owner`` under ``key``, or None; marks it used."""
         with self._lock:
+            self._purge()
             entry = self._held.get((id(owner), key))
             if entry is None or entry[0]() is not owner:
                 return None
@@ -45,29 +51,40 @@ class OneHotBudget:
             return entry[1]
 
     def put(self, owner: object, key: object, array: np.ndarray) -> np.ndarray:
-        """Cache ``array`` for ``owner`` (dropped when the owner dies), evicting the
+        """Cache ``array`` for ``owner`` (dropped once the owner dies), evicting the
         least recently used arrays beyond the budget; returns ``array``."""
         slot = (id(owner), key)
         with self._lock:
+            self._purge()
             self._drop(slot)
-            ref = weakref.ref(owner, lambda ref, slot=slot: self._drop(slot, ref))
+            ref = weakref.ref(owner, self._dead.append)
             self._held[slot] = (ref, array)
+            self._slots[id(ref)] = slot
             self.bytes += array.nbytes
             while self.bytes > self.budget and len(self._held) > 1:
                 self._drop(next(iter(self._held)))
         return array
 
-    def _drop(self, slot: tuple[int, object], ref: weakref.ref | None = None) -> None:
-        """Forget ``slot`` (only if it still belongs to ``ref``, when given: an id can
-        be reused by a new owner after the old one died)."""
-        with self._lock:
-            entry = self._held.get(slot)
-            if entry is not None and (ref is None or entry[0] is ref):
-                del self._held[slot]
-                self.bytes -= entry[1].nbytes
+    def _purge(self) -> None:
+        """Drop the arrays of owners that died (caller holds the lock)."""
+        while self._dead:
+            ref = self._dead.pop()
+            slot = self._slots.get(id(ref))
+            entry = None if slot is None else self._held.get(slot)
+            if entry is not None and entry[0] is ref:
+                self._drop(slot)
+
+    def _drop(self, slot: tuple[int, object]) -> None:
+        """Forget ``slot`` (caller holds the lock)."""
+        entry = self._held.pop(slot, None)
+        if entry is not None:
+            self._slots.pop(id(entry[0]), None)
+            self.bytes -= entry[1].nbytes
 
     def __len__(self) -> int:
-        return len(self._held)
+        with self._lock:
+            self._purge()
+            return len(self._held)
 
 
 #: the budget every ``matching.Windows`` shares
