@@ -119,8 +119,9 @@ class Spectra:
         self.none = np.zeros(self.stack.shape[1:], self.stack.dtype)  #: an empty plane
 
     @property
-    def codes(self) -> set[int]:
-        return set(self.index)
+    def codes(self):
+        """The informative codes present (a set-like view: ``&`` and ``-`` work)."""
+        return self.index.keys()
 
     @property
     def free(self) -> np.ndarray:

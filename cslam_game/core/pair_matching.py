@@ -149,11 +149,12 @@ class PairMatcher:
         return {k: _match_of(row, a, b, self.ws) for k, row in best.items()}
 
     def pairs_above(self, a: LocalMap, b: LocalMap, wa: Windows, wb: Windows) -> np.ndarray:
-        """The window pairs reaching AP the merge guard needs, as (A frame row, col, B
-        frame row, col, agreeing): every pair, or at least each translation's best
-        (``pairs_reaching``), which is all the guard's ``candidates`` reads.
+        """The merge guard's candidates: each translation's first best window pair reaching
+        AP, ranked (``best_per_translation``), as (A frame row, col, B frame row, col,
+        agreeing): from the kept list of every pair reaching AP when it is current (ranked
+        once while the list stays the same), else from ``TranslationBests``.
 
-        Each translation's best is kept between calls (``_Bests``) and updated from the
+        There each translation's best is kept between calls (``_Bests``) and updated from the
         pairs with a changed window only: listing every pair afresh is the cost of a
         low AP, where the kept list above holds only the tops.
         """
