@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
+from cslam_game.core import kernels
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW
 from cslam_game.core.mapfile import parse_map
 
@@ -131,3 +134,21 @@ def edit_and_match(matcher, rng, ws: int, need: int, rounds: int, shape, full=Tr
         if full:
             assert got == best_match(a.grid, b.grid, ws, need)
     return got, maps
+
+
+@contextmanager
+def kernel(name: str, on: bool):
+    """Within the block, compiled kernel ``name`` is loaded (``on``; numba must be there)
+    or unavailable: the engine's numpy or plain-Python path runs instead."""
+    missing = object()
+    saved = kernels._compiled.pop(name, missing)
+    try:
+        if on:
+            assert kernels.compiled(name) is not None, "numba is not installed"
+        else:
+            kernels._compiled[name] = None
+        yield
+    finally:
+        kernels._compiled.pop(name, None)
+        if saved is not missing:
+            kernels._compiled[name] = saved

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from cslam_game.core import matching
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW
 from cslam_game.core.matching import best_match, required_agree
+from tests.helpers import kernel
 from tests.reference import reference_best_match
 
 CODES = [UNKNOWN, YELLOW, WALL, 0, 1, 2, 5]
@@ -61,16 +62,18 @@ def test_best_match_equals_reference(pair, path):
 
 
 @settings(max_examples=150, deadline=None)
-@given(map_pairs(), st.floats(0, 100), st.sampled_from([0, 10**12]))
-def test_thresholded_match_equals_reference_above_ap(pair, ap, direct_cells):
-    """Both ways of scoring window pairs: packed bound then cells, or one exact product."""
+@given(map_pairs(), st.floats(0, 100), st.sampled_from([0, 10**12]), st.booleans())
+def test_thresholded_match_equals_reference_above_ap(pair, ap, direct_cells, compiled):
+    """Every way of scoring window pairs: packed bound then cells, one exact product, or
+    the compiled scorer (``kernels._pairs_reaching``)."""
     a, b, ws = pair
     need = required_agree(ap, ws)
     ref = reference_best_match(a.tolist(), b.tolist(), ws)
     expected = ref if ref is not None and 100 * ref[0] >= ap * ws * ws else None
     old, matching.DIRECT_CELLS = matching.DIRECT_CELLS, direct_cells
     try:
-        assert as_tuple(best_match(a, b, ws, need)) == expected
+        with kernel("pairs_reaching", compiled):
+            assert as_tuple(best_match(a, b, ws, need)) == expected
     finally:
         matching.DIRECT_CELLS = old
 

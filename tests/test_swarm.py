@@ -8,6 +8,7 @@ from cslam_game.core.local_map import LocalMap
 from cslam_game.core.merging import merge
 from cslam_game.core.overlap import overlap_conflicts
 from cslam_game.core.rotation import turn_pos
+from tests.helpers import kernel
 
 
 def test_overlap_check_refuses_exactly_what_merge_refuses():
@@ -38,16 +39,23 @@ def test_many_robots_on_a_large_maze_label_every_merge_by_the_truth(headings):
         assert m.correct == (right and turn == (turns[b.index] - turns[a.index]) % 4)
 
 
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "compiled"])
 @pytest.mark.parametrize("share", [0.0, 1.0])  # 0: always the one-hot product; 1: gather cells
-def test_bounded_matcher_equals_reference_at_every_ap(share, monkeypatch):
+def test_bounded_matcher_equals_reference_at_every_ap(share, compiled, monkeypatch):
     from cslam_game.core import matching
-    from cslam_game.core.matching import best_match, candidate_windows, pairs_at_least
-    from tests.reference import reference_best_match
 
     monkeypatch.setattr(matching, "GATHER_SHARE", share)
     monkeypatch.setattr(
         matching, "DIRECT_CELLS", 0
     )  # the bound and the block loop, not one product
+    with kernel("pairs_reaching", compiled):
+        _bounded_matcher_equals_reference()
+
+
+def _bounded_matcher_equals_reference():
+    from cslam_game.core.matching import best_match, candidate_windows, pairs_at_least
+    from tests.reference import reference_best_match
+
     rng = np.random.default_rng(7)
     codes = [-3, -2, -1, 0, 1, 2, 5]
     for _ in range(150):

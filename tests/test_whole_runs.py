@@ -20,6 +20,7 @@ from cslam_game.core.landmarks import rotation_table
 from cslam_game.core.local_map import WALL, LocalMap
 from cslam_game.core.matching import Match
 from cslam_game.core.turn_matching import TurnMatch
+from tests.helpers import kernel
 from tests.reference import reference_best_match, reference_turn_grid
 
 
@@ -114,11 +115,14 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "compiled"])
 @pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(f"{v}" for v in c.values()))
-def test_whole_run_equals_the_brute_force_reference(case):
+def test_whole_run_equals_the_brute_force_reference(case, compiled):
+    """With the engine's numpy scorer and with the compiled one (``kernels``)."""
     config = SimConfig(**case)
     reference = _reference_run(config)
-    assert reference == outcome(Simulation(config))
+    with kernel("pairs_reaching", compiled):
+        assert reference == outcome(Simulation(config))
     assert reference[0]["merges"], "a case that merges nothing proves little"
 
 

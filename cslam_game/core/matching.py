@@ -22,6 +22,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
+from . import kernels
 from .local_map import UNKNOWN, WALL
 from .onehot_budget import ONEHOT_ROWS
 
@@ -244,7 +245,8 @@ def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int | None = 
     Memory stays bounded by the block (the AND image, ``block`` bytes) and what the
     consumer keeps, however many pairs reach ``need``.
     """
-    if len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS:  # whole lists: cheap one-hot rows
+    small = len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS
+    if small and not kernels.loaded("pairs_reaching"):  # whole lists: cheap one-hot rows
         got = _pairs_scored(x, ia, y, jb, max(need.cells, 1))
         if len(got[0]):
             yield got
@@ -270,11 +272,21 @@ _NO_PAIRS = (np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0, np.intp))
 
 def _block_pairs(xb, xs, yb, ys, need: int, channels: int, y_hot):
     """One block of ``pairs_at_least``: ``xs`` are sure cells (see ``Windows.sure``);
-    ``y_hot`` = (B's windows, subset): its one-hot rows, cached for a whole list."""
+    ``y_hot`` = (B's windows, subset): its one-hot rows, cached for a whole list.
+
+    The compiled scorer (``kernels._pairs_reaching``) once the run loaded it; it hands
+    back blocks where most pairs pass the bound, which the one-hot product scores.
+    """
+    dense = onehot_fits(len(ys), xs.shape[1], channels)
+    if kernels.loaded("pairs_reaching"):
+        share = GATHER_SHARE if dense else 2.0  # 2: never hand back
+        got = kernels.compiled("pairs_reaching")(xb, xs, yb, ys, need, share)
+        if got is not None:
+            return got
     i, j = nonzero_2d(_common_bits(xb, yb) >= need)
     if len(i) == 0:
         return _NO_PAIRS
-    if len(i) > GATHER_SHARE * len(xs) * len(ys) and onehot_fits(len(ys), xs.shape[1], channels):
+    if len(i) > GATHER_SHARE * len(xs) * len(ys) and dense:
         y, jb = y_hot
         y_rows = y.onehot(channels) if jb is None else onehot(ys, channels)
         return _reaching_scores(counts_product(onehot(xs, channels), y_rows.T), need)
@@ -374,7 +386,8 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
     if len(wa.cells) == 0 or len(wb.cells) == 0:
         return None
     need = max(wa.need, wb.need)
-    if need >= 1 and len(wa.cells) * len(wb.cells) * wa.ws**2 > DIRECT_CELLS:
+    few = len(wa.cells) * len(wb.cells) * wa.ws**2 <= DIRECT_CELLS
+    if need >= 1 and (not few or kernels.loaded("pairs_reaching")):
         # only pairs reaching need can be returned: filter by the bound first
         i, j, agree = pairs_at_least(wa, None, wb, None, need)
         if len(agree) == 0:

@@ -167,16 +167,9 @@ def yellow_distances(
 
 #: searches smaller than this (map cells x robots) stay in Python until the process has
 #: the compiled one loaded: that pays numba's import and first call (~0.5 s a process)
-#: only where it saves more; once paid, every search takes it (~30x faster)
+#: only where it saves more; once paid, every search takes it (~30x faster); a large
+#: run loads it at its start (``kernels.expect_run``)
 KERNEL_MIN = 50_000
-
-
-def expect_searches(cells: int, robots: int) -> None:
-    """A run of ``robots`` robots on ``cells`` free cells is about to search: load the
-    compiled search now if the run is large enough (``KERNEL_MIN``) to pay its import
-    back, so its small early searches take it too."""
-    if cells * robots >= KERNEL_MIN:
-        kernels.compiled("bfs_to_yellow")
 
 
 def search_yellow(

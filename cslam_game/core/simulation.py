@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import SimConfig
+from . import kernels
 from .audit import choose_starts, run_result
 from .comm import Radio
 from .coordination import assign_targets
@@ -28,7 +29,7 @@ from .local_map import LocalMap
 from .matching import Match, Windows, required_agree
 from .merging import frame_offset, merge
 from .overlap import conflict_cells, overlap_conflicts
-from .planning import Route, expect_searches, plan_thesis_target
+from .planning import Route, plan_thesis_target
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord, RunResult
 from .rotation import TurnCache, start_turns, turn_pos
 from .sensing import sense
@@ -119,8 +120,8 @@ class Simulation:
         self._window_tables: dict[int, WindowTable] = {}
         self._pair_matchers: dict[tuple[int, int], TurnMatcher] = {}
         self._setup_headings_and_radio()
-        if config.strategy != "thesis":
-            expect_searches(free, len(self.robots))
+        searches = () if config.strategy == "thesis" else ("bfs_to_yellow",)
+        kernels.expect_run(free, len(self.robots), ("pairs_reaching", *searches))
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
