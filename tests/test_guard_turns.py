@@ -13,7 +13,7 @@ from cslam_game.core.merging import merge
 from cslam_game.core.pair_matching import pairs_reaching
 from cslam_game.core.rotation import turn_pos, turned_map
 from cslam_game.core.sensing import sense
-from tests.helpers import assert_map_matches_truth, world
+from tests.helpers import assert_map_matches_truth, kernel, world
 
 RING = world("""
     #########
@@ -174,8 +174,15 @@ def test_undo_across_turns_along_a_run(seed):
     assert sim.result().map_accuracy == 1.0
 
 
-def test_clean_agreement_is_the_correlations_value_at_every_offset():
-    """The guard's slice count equals the FFT correlations, conflicts included."""
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "compiled"])
+def test_clean_agreement_is_the_correlations_value_at_every_offset(compiled):
+    """The guard's slice count (numpy's tables, or the compiled loop) equals the FFT
+    correlations, conflicts included."""
+    with kernel("clean_overlap", compiled):
+        _clean_agreement_is_the_correlations_value()
+
+
+def _clean_agreement_is_the_correlations_value():
     cells = RING.free_list()
     a = explored(RING, cells[:12], (1, 1))
     b = explored(RING, cells[6:], (1, 7))

@@ -10,9 +10,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cslam_game.core import kernels, matching, planning
+from cslam_game.core import kernels, matching, overlap, planning
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.matching import pack_bits, sure_cells
+from cslam_game.core.merging import AGREES, CONFLICTS
 from tests.helpers import kernel
 
 CODES = np.array([UNKNOWN, YELLOW, WALL, 0, 3, 7], np.int8)
@@ -81,10 +82,10 @@ def test_runs_without_numba_fall_back_to_plain_python():
     assert usual.stdout.split()[1:], usual.stderr
 
 
-def random_windows(rng: np.random.Generator, n: int, ws: int) -> np.ndarray:
-    """``n`` windows of WS x WS codes, some cells shared with a common pattern (so some
-    pairs agree on nearly all cells), the rest random."""
-    codes = np.array([UNKNOWN, YELLOW, WALL, 0, 1, 2, 5, 9], np.int8)
+def random_windows(rng: np.random.Generator, n: int, ws: int, top: int) -> np.ndarray:
+    """``n`` windows of WS x WS codes (landmark values up to ``top``), some cells shared
+    with a common pattern (so some pairs agree on nearly all cells), the rest random."""
+    codes = np.array([UNKNOWN, YELLOW, WALL, 0, 1, 2, 5, 9, top], np.int8)
     p = rng.dirichlet(np.ones(len(codes)))
     cells = rng.choice(codes, size=(n, ws * ws), p=p)
     pattern = rng.choice(codes, size=ws * ws, p=p)
@@ -103,47 +104,73 @@ def block_pairs(xs: np.ndarray, ys: np.ndarray, need: int):
 
 
 @settings(max_examples=150, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.sampled_from([2, 3, 5, 6, 8]), st.floats(0, 1))
-def test_the_compiled_pair_scorer_equals_numpy_and_its_plain_python_twin(seed, ws, ap):
-    """Every window pair reaching ``need`` with its agreement, row-major: WS 6 and 8
-    need two and three words of bits; a dense block (most pairs pass the bound) is
-    handed back (None) only when more than the given share pass it."""
+@given(
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([2, 3, 5, 8, 9, 12]),
+    st.floats(0, 1),
+    st.sampled_from([15, 16, 127]),
+)
+def test_the_compiled_pair_scorer_equals_numpy_and_its_plain_python_twin(seed, ws, ap, top):
+    """Every window pair reaching ``need`` with its agreement, row-major: windows of one
+    word and values below 16 (the unrolled loop), of two and three words (WS 9, 12) or
+    with larger values (more value bits); with ``rising``, the first best last."""
     rng = np.random.default_rng(seed)
-    xs = random_windows(rng, int(rng.integers(0, 120)), ws)
-    ys = random_windows(rng, int(rng.integers(0, 120)), ws)
+    xs = random_windows(rng, int(rng.integers(0, 120)), ws, top)
+    ys = random_windows(rng, int(rng.integers(1, 120)), ws, top)
     need = max(1, round(ap * ws * ws))
     with kernel("pairs_reaching", False):
         expected = block_pairs(xs, ys, need)
-    args = (pack_bits(xs), sure_cells(xs), pack_bits(ys), ys, need)
-    compiled = kernels.compiled("pairs_reaching")
+    vbits = 4 if top < 16 else 7
+    compiled, packed = kernels.compiled("pairs_reaching"), kernels.compiled("packed")
+    xp, yp = packed(xs, vbits), packed(ys, vbits)
+    twin = [kernels.pairs_reaching_py] if len(xs) * len(ys) <= 3000 else []  # slow
+    if len(xs) * len(ys) <= 3000:
+        assert np.array_equal(kernels.packed_py(xs, vbits), xp)
     with np.errstate(over="ignore"):  # the popcount's multiply wraps (on purpose)
-        twin = [kernels.pairs_reaching_py] if len(xs) * len(ys) <= 5000 else []  # slow
         for scorer in [compiled, *twin]:
-            got = scorer(*args, 2.0)  # never hands back
+            got = scorer(xp, yp, vbits, need)
             assert all(np.array_equal(g, e) for g, e in zip(got, expected))
             assert all(g.dtype == e.dtype for g, e in zip(got, expected))
-            share = float(rng.random()) * 0.5
-            passed = np.cumsum((matching._common_bits(args[0], args[2]) >= need).sum(1))
-            seen = np.arange(1, len(xs) + 1) * len(ys)
-            dense = ((seen >= 4096) & (passed > share * seen)).any()
-            handed = scorer(*args, share)
-            assert (handed is None) == dense
-            if handed is not None:
-                assert all(np.array_equal(g, e) for g, e in zip(handed, expected))
+            rising = scorer(xp, yp, vbits, need, True)
+            first = int(expected[2].argmax()) if len(expected[2]) else -1
+            last = [g[-1] for g in rising] if len(rising[2]) else None
+            assert last == (None if first < 0 else [e[first] for e in expected])
     with kernel("pairs_reaching", True):  # the engine's path with it: the same pairs
         got = block_pairs(xs, ys, need)
     assert all(np.array_equal(g, e) for g, e in zip(got, expected))
 
 
-def test_the_compiled_pair_scorer_hands_back_dense_blocks_only():
-    """Walls everywhere: every pair passes the bound, so past 4,096 pairs seen a block
-    is handed back for the one-hot product; a need above the bound is never dense."""
-    xs = np.full((100, 25), WALL, np.int8)
-    args = (pack_bits(xs), xs, pack_bits(xs), xs)
-    scorer = kernels.compiled("pairs_reaching")
-    assert scorer(*args, 25, 0.15) is None
-    i, j, agree = scorer(*args, 25, 2.0)
-    assert len(i) == 100 * 100 and set(agree.tolist()) == {25}
-    assert [len(a) for a in scorer(*args[:2], *[a[:40] for a in args[2:]], 25, 0.15)] == [
-        4000
-    ] * 3  # 100 x 40 = 4,000 pairs: fewer than 4,096, never handed back
+def test_the_compiled_pair_scorer_counts_walls_and_equal_landmarks_only():
+    """Hand-made windows: walls on walls and equal values agree; unknown, yellow, a wall
+    on a landmark and two different values do not (values 3 and 19 share their low
+    four bits: told apart by the fifth)."""
+    x = np.array([[WALL, 3, 3, UNKNOWN, YELLOW, WALL, 0, 19, 19]], np.int8)
+    y = np.array([[WALL, 3, 19, UNKNOWN, YELLOW, 0, 0, 19, 3]], np.int8)
+    packed = kernels.compiled("packed")
+    i, j, agree = kernels.compiled("pairs_reaching")(packed(x, 7), packed(y, 7), 7, 1)
+    assert (i.tolist(), j.tolist(), agree.tolist()) == ([0], [0], [4])  # wall, 3, 0, 19
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_the_compiled_overlap_count_equals_the_pair_tables(seed):
+    """Agreeing cells, or -1 on a conflict, of two random maps at a random offset:
+    the compiled loop, its plain-Python twin and numpy's table look-ups."""
+    rng = np.random.default_rng(seed)
+    a, _ = random_map(rng)
+    b, _ = random_map(rng)
+    if rng.random() < 0.5:  # B a copy of part of A: overlaps that agree
+        b = LocalMap(a.grid[: b.grid.shape[0], : b.grid.shape[1]].copy(), b.origin)
+    offset = tuple(int(v) for v in rng.integers(-25, 25, 2))
+    if rng.random() < 0.3:
+        offset = (a.origin[0] - b.origin[0], a.origin[1] - b.origin[1])  # cell on cell
+    with kernel("clean_overlap", False):
+        expected = overlap.clean_agreement(a, b, offset)
+        conflicts = overlap.overlap_conflicts(a, b, offset)
+    assert conflicts == (expected < 0)
+    sub_a, sub_b, _ = overlap.overlap_slices(a, b, offset)
+    args = (sub_a.view(np.uint8), sub_b.view(np.uint8), CONFLICTS, AGREES)
+    assert kernels.clean_overlap_py(*args) == expected
+    with kernel("clean_overlap", True):
+        assert overlap.clean_agreement(a, b, offset) == expected
+        assert overlap.overlap_conflicts(a, b, offset) == conflicts

@@ -11,7 +11,13 @@ from cslam_game.core.rotation import turn_pos
 from tests.helpers import kernel
 
 
-def test_overlap_check_refuses_exactly_what_merge_refuses():
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "compiled"])
+def test_overlap_check_refuses_exactly_what_merge_refuses(compiled):
+    with kernel("clean_overlap", compiled):
+        _overlap_check_refuses_what_merge_refuses()
+
+
+def _overlap_check_refuses_what_merge_refuses():
     rng = np.random.default_rng(0)
     for _ in range(2000):
         maps = [

@@ -31,8 +31,7 @@ import numpy as np
 from .family_rival import SpectraCache, contested
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import shift_correlation
-from .merging import AGREES, CONFLICTS
-from .overlap import overlap_pairs
+from .overlap import clean_agreement
 from .translation_rank import best_per_translation as candidates
 
 #: refuse when another conflict-free translation agrees on this share of the candidate's cells
@@ -174,15 +173,6 @@ def _first_refused(ranked: np.ndarray, first: tuple | None, k: int) -> tuple | N
         (row[2], row[3]),
         "conflict",
     )
-
-
-def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:
-    """Agreeing cells (walls, equal landmarks) of B laid on A at ``offset``; -1 if any cell
-    of the overlap conflicts (``merging.conflicts``)."""
-    pairs, _ = overlap_pairs(a, b, offset)
-    if CONFLICTS.take(pairs).any():
-        return -1
-    return int(np.count_nonzero(AGREES.take(pairs)))
 
 
 def _clean(a: LocalMap, b: LocalMap) -> np.ndarray:

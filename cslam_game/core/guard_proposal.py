@@ -15,8 +15,9 @@ from typing import TYPE_CHECKING
 from .confirmation import Confirmations
 from .family_rival import SpectraCache
 from .groups import Group
-from .guard import Offsets, Verdict, best_clean, choose, clean_agreement
+from .guard import Offsets, Verdict, best_clean, choose
 from .local_map import LocalMap
+from .overlap import clean_agreement
 from .pair_matching import TranslationBests
 from .rotation import turn_windows
 

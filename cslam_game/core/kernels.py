@@ -11,8 +11,11 @@ import of numba, paid only by runs that use a kernel).
 from __future__ import annotations
 
 import os
+import types
 
 import numpy as np
+
+from .local_map import WALL
 
 _compiled: dict = {}
 
@@ -28,8 +31,22 @@ def compiled(name: str):
         except ImportError:
             _compiled[name] = None
         else:
-            _compiled[name] = njit(cache=True, nogil=True)(globals()[f"_{name}"])
+            _compiled[name] = _jit(njit, globals()[f"_{name}"])
     return _compiled[name]
+
+
+def _jit(njit, kernel):
+    """``kernel`` compiled, the helpers it calls (``_HELPERS``) compiled with it: the
+    kernel is rebuilt over a copy of this module's names where each helper is its
+    compiled self, so the plain functions (the references) stay plain."""
+    names = dict(globals())
+    for helper in _HELPERS:
+        names[helper] = njit(cache=True, nogil=True)(types.FunctionType(
+            globals()[helper].__code__, names, helper
+        ))  # fmt: skip
+    rebuilt = types.FunctionType(kernel.__code__, names, kernel.__name__, kernel.__defaults__)
+    rebuilt.__qualname__, rebuilt.__module__ = kernel.__qualname__, kernel.__module__
+    return njit(cache=True, nogil=True)(rebuilt)
 
 
 #: a run of at least this many free cells x robots loads the kernels it uses at its start
@@ -108,55 +125,121 @@ _M1, _M2, _M4 = 0x5555555555555555, 0x3333333333333333, 0x0F0F0F0F0F0F0F0F
 _H01 = 0x0101010101010101
 
 
-def _pairs_reaching(xb, xs, yb, ys, need, dense):
-    """Window pairs agreeing on at least ``need`` cells: (i, j, agree) int64, row-major;
-    None once more than ``dense`` of the pairs seen (after a first 4,096) pass the bound.
+def _pairs_reaching(xp, yp, vbits, need, rising=False):
+    """Window pairs agreeing on at least ``need`` >= 1 cells: (i, j, agree) int64,
+    row-major. ``xp``/``yp``: the windows packed by ``_packed`` with ``vbits`` value
+    bits. ``rising``: each pair listed raises ``need`` to its agreement + 1 (a tie
+    loses to the earlier pair), so the last one listed is the first best
+    (``matching.best_window_pair``).
 
-    ``xb``/``yb``: packed wall and landmark bits (``matching.pack_bits``), ``xs``/``ys``:
-    the windows' codes. The common bits bound a pair's agreement; agreement is that
-    bound less the cells where both hold different landmark values, counted until
-    the pair cannot reach ``need`` (the same pairs as ``matching._block_pairs``). When
-    most pairs pass the bound (a low AP) one matrix product scores them faster: the
-    caller does that on None.
+    A pair's agreement is one popcount per 64 cells: walls on walls, or landmarks on
+    landmarks whose value bits all match. Windows of up to 64 cells with values
+    below 16 (every shipped table) take an unrolled loop.
     """
-    n, m = xs.shape[0], ys.shape[0]
-    words, size = xb.shape[1], xs.shape[1]
-    cap = 64
-    out = np.empty((3, cap), np.int64)
-    count = passed = 0
+    n, m = xp.shape[0], yp.shape[0]
+    words = xp.shape[1] // (2 + vbits)
+    agree, hits = np.empty(m, np.int64), np.empty(m, np.int64)
+    out = np.empty((3, 64), np.int64)
+    count = 0
     for i in range(n):
+        if words == 1 and vbits == 4:
+            _row_of_six(xp, i, yp, agree)
+        else:
+            _row_of_any(xp, i, yp, vbits, words, agree)
+        found = 0
         for j in range(m):
-            common = 0
-            for w in range(words):  # popcount (SWAR: LLVM makes it one instruction)
-                v = xb[i, w] & yb[j, w]
-                v = v - ((v >> np.uint64(1)) & np.uint64(_M1))
-                v = (v & np.uint64(_M2)) + ((v >> np.uint64(2)) & np.uint64(_M2))
-                v = (v + (v >> np.uint64(4))) & np.uint64(_M4)
-                common += np.int64((v * np.uint64(_H01)) >> np.uint64(56))
-            if common < need:
-                continue
-            passed += 1
-            for k in range(size):
-                a, b = xs[i, k], ys[j, k]
-                if a >= 0 and b >= 0 and a != b:  # two landmarks, different values
-                    common -= 1
-                    if common < need:
-                        break
-            if common < need:
-                continue
-            if count == cap:
-                cap *= 2
-                grown = np.empty((3, cap), np.int64)
-                grown[:, :count] = out[:, :count]
-                out = grown
-            out[0, count], out[1, count], out[2, count] = i, j, common
+            if agree[j] >= need:
+                hits[found] = j
+                found += 1
+                if rising:
+                    need = agree[j] + 1
+        if found == 0:
+            continue
+        if count + found > out.shape[1]:  # grown once per row, not per pair: an array
+            grown = np.empty((3, 2 * (count + found)), np.int64)  # assigned in the inner
+            grown[:, :count] = out[:, :count]  # loop costs numba reference counting
+            out = grown  # on every pass
+        for k in range(found):
+            out[0, count], out[1, count], out[2, count] = i, hits[k], agree[hits[k]]
             count += 1
-        seen = (i + 1) * m
-        if seen >= 4096 and passed > dense * seen:
-            return None
     return out[0, :count], out[1, :count], out[2, :count]
 
 
-#: the plain-Python twin (the reference in tests; numpy warns of the popcount's
+def _packed(cells, vbits):
+    """(n, (2 + vbits) x words) uint64: per window (a row of codes), its wall cells,
+    landmark cells and each bit of the landmark values, one bit per cell
+    (``_pairs_reaching``; ``matching.Windows.planes``)."""
+    n, size = cells.shape
+    words = (size + 63) // 64
+    packed = np.zeros((n, (2 + vbits) * words), np.uint64)
+    one = np.uint64(1)
+    for r in range(n):
+        for k in range(size):
+            code = np.int64(cells[r, k])
+            bit, w = one << np.uint64(k % 64), k // 64
+            if code == WALL:
+                packed[r, w] |= bit
+            elif code >= 0:
+                packed[r, words + w] |= bit
+                for v in range(vbits):
+                    if (code >> v) & 1:
+                        packed[r, (2 + v) * words + w] |= bit
+    return packed
+
+
+def _row_of_six(xp, i, yp, agree):
+    """``agree[j]``: agreeing cells of packed window ``i`` of X and each window ``j`` of
+    Y, for windows of one word and four value bits (unrolled: ~1.5 ns a pair)."""
+    wall, land, v0, v1, v2, v3 = xp[i, 0], xp[i, 1], xp[i, 2], xp[i, 3], xp[i, 4], xp[i, 5]
+    for j in range(agree.shape[0]):
+        differ = (v0 ^ yp[j, 2]) | (v1 ^ yp[j, 3]) | (v2 ^ yp[j, 4]) | (v3 ^ yp[j, 5])
+        agree[j] = _popcount((wall & yp[j, 0]) | (land & yp[j, 1] & ~differ))
+
+
+def _row_of_any(xp, i, yp, vbits, words, agree):
+    """``_row_of_six`` for any number of words and value bits."""
+    for j in range(agree.shape[0]):
+        total = 0
+        for w in range(words):
+            differ = np.uint64(0)
+            for plane in range(2 * words + w, (2 + vbits) * words, words):
+                differ |= xp[i, plane] ^ yp[j, plane]
+            same = (xp[i, w] & yp[j, w]) | (xp[i, words + w] & yp[j, words + w] & ~differ)
+            total += _popcount(same)
+        agree[j] = total
+
+
+def _popcount(v):
+    """Set bits of a uint64 (SWAR; LLVM makes it one instruction)."""
+    v = v - ((v >> np.uint64(1)) & np.uint64(_M1))
+    v = (v & np.uint64(_M2)) + ((v >> np.uint64(2)) & np.uint64(_M2))
+    v = (v + (v >> np.uint64(4))) & np.uint64(_M4)
+    return np.int64((v * np.uint64(_H01)) >> np.uint64(56))
+
+
+#: plain functions the kernels call (numba compiles them along: see ``compiled``)
+_HELPERS = ("_row_of_six", "_row_of_any", "_popcount")
+
+
+#: the plain-Python twins (the references in tests; numpy warns of the popcount's
 #: wrapping multiply there, which the compiled kernel does silently)
 pairs_reaching_py = _pairs_reaching
+packed_py = _packed
+
+
+def _clean_overlap(a, b, conflicts, agrees):
+    """Agreeing cells of two aligned grids (``a``, ``b``: int8 codes viewed as uint8),
+    -1 at the first conflicting cell; ``conflicts``/``agrees``: the pair tables of
+    ``merging`` (indexed by A's byte << 8 | B's byte), so the rule stays written once."""
+    agree = 0
+    for r in range(a.shape[0]):
+        for c in range(a.shape[1]):
+            k = (np.int64(a[r, c]) << 8) | np.int64(b[r, c])
+            if conflicts[k]:
+                return -1
+            agree += agrees[k]
+    return agree
+
+
+#: the plain-Python twin (the reference in tests)
+clean_overlap_py = _clean_overlap

@@ -143,6 +143,15 @@ class Windows:
             self._onehot[key] = got
         return (self, None) if got is _EVERY else got
 
+    def planes(self, vbits: int) -> np.ndarray:
+        """The windows packed for the compiled scorer (``kernels._packed``: wall,
+        landmark and ``vbits`` value-bit planes; cached per ``vbits``)."""
+        key = ("planes", vbits)
+        got = self._onehot.get(key)
+        if got is None:
+            got = self._onehot[key] = kernels.compiled("packed")(self.cells, vbits)
+        return got
+
     def bits(self) -> np.ndarray:
         """(n, words) uint64: per cell 'is a wall' and 'is a landmark' bits, packed (cached).
 
@@ -243,10 +252,13 @@ def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int | None = 
     the subset), reading ``need.cells`` anew before each block.
 
     Memory stays bounded by the block (the AND image, ``block`` bytes) and what the
-    consumer keeps, however many pairs reach ``need``.
+    consumer keeps, however many pairs reach ``need``. The compiled scorer, once the
+    run loaded it, takes every block (``kernels._pairs_reaching``).
     """
-    small = len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS
-    if small and not kernels.loaded("pairs_reaching"):  # whole lists: cheap one-hot rows
+    if kernels.loaded("pairs_reaching"):
+        yield from _compiled_blocks(x, ia, y, jb, need, block)
+        return
+    if len(x.cells) * len(y.cells) * x.ws**2 <= DIRECT_CELLS:  # whole lists: cheap one-hot rows
         got = _pairs_scored(x, ia, y, jb, max(need.cells, 1))
         if len(got[0]):
             yield got
@@ -267,26 +279,38 @@ def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int | None = 
             yield i + k, j, agree
 
 
+def _compiled_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int | None):
+    """``pair_blocks`` by the compiled scorer: blocks of as many pairs as the AND image
+    would hold (the consumer may raise ``need`` between them)."""
+    vbits = value_bits(x, y)
+    xp = x.planes(vbits) if ia is None else x.planes(vbits)[ia]
+    yp = y.planes(vbits) if jb is None else y.planes(vbits)[jb]
+    if not len(xp) or not len(yp):
+        return
+    scorer = kernels.compiled("pairs_reaching")
+    step = max(1, (BLOCK if block is None else block) // (8 * len(yp)))
+    for k in range(0, len(xp), step):
+        i, j, agree = scorer(xp[k : k + step], yp, vbits, max(need.cells, 1))
+        if len(i):
+            yield i + k, j, agree
+
+
+def value_bits(x: Windows, y: Windows) -> int:
+    """Landmark value bits two lists are packed with for the compiled scorer: four for
+    every shipped table (values 0-15), else all seven of an int8."""
+    return 4 if max(x.channels(), y.channels()) - 2 < 16 else 7
+
+
 _NO_PAIRS = (np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0, np.intp))
 
 
 def _block_pairs(xb, xs, yb, ys, need: int, channels: int, y_hot):
     """One block of ``pairs_at_least``: ``xs`` are sure cells (see ``Windows.sure``);
-    ``y_hot`` = (B's windows, subset): its one-hot rows, cached for a whole list.
-
-    The compiled scorer (``kernels._pairs_reaching``) once the run loaded it; it hands
-    back blocks where most pairs pass the bound, which the one-hot product scores.
-    """
-    dense = onehot_fits(len(ys), xs.shape[1], channels)
-    if kernels.loaded("pairs_reaching"):
-        share = GATHER_SHARE if dense else 2.0  # 2: never hand back
-        got = kernels.compiled("pairs_reaching")(xb, xs, yb, ys, need, share)
-        if got is not None:
-            return got
+    ``y_hot`` = (B's windows, subset): its one-hot rows, cached for a whole list."""
     i, j = nonzero_2d(_common_bits(xb, yb) >= need)
     if len(i) == 0:
         return _NO_PAIRS
-    if len(i) > GATHER_SHARE * len(xs) * len(ys) and dense:
+    if len(i) > GATHER_SHARE * len(xs) * len(ys) and onehot_fits(len(ys), xs.shape[1], channels):
         y, jb = y_hot
         y_rows = y.onehot(channels) if jb is None else onehot(ys, channels)
         return _reaching_scores(counts_product(onehot(xs, channels), y_rows.T), need)
@@ -387,15 +411,15 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
         return None
     need = max(wa.need, wb.need)
     few = len(wa.cells) * len(wb.cells) * wa.ws**2 <= DIRECT_CELLS
-    if need >= 1 and (not few or kernels.loaded("pairs_reaching")):
+    if need >= 1 and kernels.loaded("pairs_reaching"):  # compiled, the bar rising as it goes
+        scorer = kernels.compiled("pairs_reaching")
+        vbits = value_bits(wa, wb)
+        i, j, agree = scorer(wa.planes(vbits), wb.planes(vbits), vbits, need, True)
+        return _window_match(wa, wb, i, j, agree, len(agree) - 1)
+    if need >= 1 and not few:
         # only pairs reaching need can be returned: filter by the bound first
         i, j, agree = pairs_at_least(wa, None, wb, None, need)
-        if len(agree) == 0:
-            return None
-        first = int(agree.argmax())  # pairs come in row-major order: the first best wins
-        ia, ib = int(i[first]), int(j[first])
-        a_window = (int(wa.rows[ia]), int(wa.cols[ia]))
-        return Match(int(agree[first]), wa.ws, a_window, (int(wb.rows[ib]), int(wb.cols[ib])))
+        return _window_match(wa, wb, i, j, agree, int(agree.argmax()) if len(agree) else -1)
     scores = agreement(wa, wb)  # few pairs (or AP 0): score them all at once
     flat = int(scores.argmax())
     ia, ib = divmod(flat, scores.shape[1])
@@ -404,6 +428,16 @@ def best_window_pair(wa: Windows, wb: Windows) -> Match | None:
         return None
     a_window = (int(wa.rows[ia]), int(wa.cols[ia]))
     return Match(agree, wa.ws, a_window, (int(wb.rows[ib]), int(wb.cols[ib])))
+
+
+def _window_match(wa: Windows, wb: Windows, i, j, agree, k: int) -> Match | None:
+    """The ``k``-th of the listed window pairs (i, j, agree) as a Match (None: k < 0).
+    Pairs come in row-major order, so the first maximum is the first best."""
+    if k < 0:
+        return None
+    ia, ib = int(i[k]), int(j[k])
+    a_window = (int(wa.rows[ia]), int(wa.cols[ia]))
+    return Match(int(agree[k]), wa.ws, a_window, (int(wb.rows[ib]), int(wb.cols[ib])))
 
 
 def best_by_translation(a: np.ndarray, b: np.ndarray, ws: int, min_agree: int = 0) -> Match | None:

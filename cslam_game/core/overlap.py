@@ -10,14 +10,31 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
 from .local_map import LocalMap
-from .merging import CONFLICTS, pair_codes
+from .merging import AGREES, CONFLICTS, pair_codes
 
 
 def overlap_conflicts(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> bool:
     """Does B, laid on A at ``offset`` (B's frame x is A's x + offset), contradict A?"""
+    if kernels.loaded("clean_overlap"):
+        return clean_agreement(a, b, offset) < 0
     mask, _ = overlap_conflict_mask(a, b, offset)
     return bool(mask.any())
+
+
+def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:
+    """Agreeing cells (walls, equal landmarks) of B laid on A at ``offset``; -1 if any cell
+    of the overlap conflicts (``merging.conflicts``). The compiled loop once the run
+    loaded it (it stops at the first conflict: most of a guarded swarm's do)."""
+    if kernels.loaded("clean_overlap"):
+        sub_a, sub_b, _ = overlap_slices(a, b, offset)
+        kernel = kernels.compiled("clean_overlap")
+        return kernel(sub_a.view(np.uint8), sub_b.view(np.uint8), CONFLICTS, AGREES)
+    pairs, _ = overlap_pairs(a, b, offset)
+    if CONFLICTS.take(pairs).any():
+        return -1
+    return int(np.count_nonzero(AGREES.take(pairs)))
 
 
 def conflict_cells(a: LocalMap, b: LocalMap, offset: tuple[int, int], limit: int):
@@ -40,15 +57,22 @@ def overlap_conflict_mask(a: LocalMap, b: LocalMap, offset: tuple[int, int]):
 def overlap_pairs(a: LocalMap, b: LocalMap, offset: tuple[int, int]):
     """The overlap's cell pairs (``merging.pair_codes``: index ``CONFLICTS`` or ``AGREES``
     with them) and the frame cell (in A) of its top-left corner."""
+    sub_a, sub_b, corner = overlap_slices(a, b, offset)
+    return pair_codes(sub_a, sub_b), corner
+
+
+def overlap_slices(a: LocalMap, b: LocalMap, offset: tuple[int, int]):
+    """The overlap as two aligned slices of A's and B's grids (empty when they do not
+    touch) and the frame cell (in A) of its top-left corner ((0, 0) when empty)."""
     at, al, ab, ar = a.frame_bounds()
     bt, bl, bb, br = b.frame_bounds()
     top, left = max(at, bt + offset[0]), max(al, bl + offset[1])
     bottom, right = min(ab, bb + offset[0]), min(ar, br + offset[1])
     if top >= bottom or left >= right:
-        return np.zeros((0, 0), dtype=np.uint16), (0, 0)
+        return a.grid[:0, :0], b.grid[:0, :0], (0, 0)
     sub_a = a.grid[top - at : bottom - at, left - al : right - al]
     sub_b = b.grid[
         top - offset[0] - bt : bottom - offset[0] - bt,
         left - offset[1] - bl : right - offset[1] - bl,
     ]
-    return pair_codes(sub_a, sub_b), (top, left)
+    return sub_a, sub_b, (top, left)

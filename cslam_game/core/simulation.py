@@ -121,7 +121,9 @@ class Simulation:
         self._pair_matchers: dict[tuple[int, int], TurnMatcher] = {}
         self._setup_headings_and_radio()
         searches = () if config.strategy == "thesis" else ("bfs_to_yellow",)
-        kernels.expect_run(free, len(self.robots), ("pairs_reaching", *searches))
+        kernels.expect_run(
+            free, len(self.robots), ("pairs_reaching", "packed", "clean_overlap", *searches)
+        )
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
