@@ -17,9 +17,9 @@ from cslam_game.core import family_rival, guard
 from cslam_game.core.family_rival import (
     Spectra,
     SpectraCache,
-    clean_evidence,
     contested,
     placements,
+    shift_bounds,
     size_class,
 )
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
@@ -110,7 +110,9 @@ def test_placements_are_the_offsets_whose_whole_overlap_agrees_on_floor_cells(fl
         for dc in range(-12, 13)
         if guard.clean_agreement(a, b, (dr, dc)) >= floor
     }
-    assert set(placements(a, b, floor)) == expected
+    found, best = placements(a, b, floor)
+    assert set(found) == expected
+    assert best >= guard._clean(a, b).max()  # a bound on the best conflict-free agreement
     assert guard.clean_agreement(a, b, TRUE) == np.count_nonzero(b.grid >= WALL)  # B's place
 
 
@@ -143,18 +145,29 @@ def local_maps(draw):
 
 
 @settings(max_examples=60, deadline=None)
-@given(local_maps(), local_maps(), st.integers(0, 6), st.integers(0, 6))
-def test_evidence_at_a_shared_size_equals_the_guards_own(x, y, extra_rows, extra_cols):
-    """``clean_evidence`` at any size at least the pair's equals ``guard._clean`` shift for
-    shift (the family test transforms every map once at one size)."""
+@given(local_maps(), local_maps(), st.integers(0, 6), st.integers(0, 6), st.integers(1, 12))
+def test_placements_at_a_shared_size_equal_the_guards_own_evidence(
+    x, y, extra_rows, extra_cols, floor
+):
+    """``placements`` at any size at least the pair's (the family test transforms every
+    map once at one size): the offsets where ``guard._clean`` reaches the floor, and a
+    bound at least its best; ``shift_bounds`` holds every conflict-free shift's
+    agreement and clashes only where the overlap conflicts."""
     reference = guard._clean(x, y)
     rows = x.shape[0] + y.shape[0] - 1 + extra_rows
     cols = x.shape[1] + y.shape[1] - 1 + extra_cols
-    got = clean_evidence(Spectra(x, (rows, cols)), Spectra(y, (rows, cols)))
+    sx, sy = Spectra(x, (rows, cols)), Spectra(y, (rows, cols))
+    found, best = placements(x, y, floor, sx, sy)
+    clash, bound = shift_bounds(sx, sy)
+    expected = set()
     for dr in range(-y.shape[0] + 1, x.shape[0]):
         for dc in range(-y.shape[1] + 1, x.shape[1]):
             want = reference[dr % reference.shape[0], dc % reference.shape[1]]
-            assert got[dr % rows, dc % cols] == want, (dr, dc)
+            assert clash[dr % rows, dc % cols] == 0 or want == -1, (dr, dc)
+            assert bound[dr % rows, dc % cols] >= want, (dr, dc)
+            if want >= floor:
+                expected.add((dr - x.origin[0] + y.origin[0], dc - x.origin[1] + y.origin[1]))
+    assert set(found) == expected and best >= reference.max()
 
 
 def test_the_pass_cache_follows_map_versions_and_keeps_within_its_budget():
@@ -164,15 +177,19 @@ def test_the_pass_cache_follows_map_versions_and_keeps_within_its_budget():
     b = explored(HOOKS, RIGHT, (1, 5))
     shape = (16, 16)
     cache = SpectraCache()
-    before = clean_evidence(cache.get(a, shape), cache.get(b, shape))
+
+    def same(x, y):
+        return all((u == v).all() for u, v in zip(x, y))
+
+    before = shift_bounds(cache.get(a, shape), cache.get(b, shape))
     assert cache.get(a, shape) is cache.get(a, shape)  # kept within the pass
     a.set(2, 0, WALL)  # a new observation: a new version
-    after = clean_evidence(cache.get(a, shape), cache.get(b, shape))
-    assert (after == clean_evidence(Spectra(a, shape), Spectra(b, shape))).all()
-    assert not (after == before).all()
+    after = shift_bounds(cache.get(a, shape), cache.get(b, shape))
+    assert same(after, shift_bounds(Spectra(a, shape), Spectra(b, shape)))
+    assert not same(after, before)
     tiny = SpectraCache(budget=1)
     assert tiny.get(a, shape) is not tiny.get(a, shape)  # nothing kept, values still right
-    assert (clean_evidence(tiny.get(a, shape), tiny.get(b, shape)) == after).all()
+    assert same(shift_bounds(tiny.get(a, shape), tiny.get(b, shape)), after)
 
 
 @given(st.integers(1, 5000))
@@ -187,14 +204,24 @@ def test_size_classes_hold_the_need_with_fast_factors_and_little_waste(n):
     assert rest == 1
 
 
+def clean_offsets(x, y, floor):
+    """Frame offsets of Y's conflict-free placements on X reaching ``floor``, read from
+    the guard's own evidence (``guard._clean``, at the pair's own size)."""
+    clean = guard._clean(x, y)
+    h, w = clean.shape
+    for i, j in zip(*np.nonzero(clean >= floor)):
+        dr = int(i) if i < x.shape[0] else int(i) - h
+        dc = int(j) if j < x.shape[1] else int(j) - w
+        yield dr - x.origin[0] + y.origin[0], dc - x.origin[1] + y.origin[1]
+
+
 def naive_contested(a, b, offset, family, floor) -> bool:
-    """``contested`` from the guard's own evidence (``guard._clean``, each pair at its
-    own size), third map by third map."""
+    """``contested`` from the guard's own evidence, third map by third map."""
     for c in family:
-        for o_cb in placements(c, b, floor, guard._clean(c, b)):
+        for o_cb in clean_offsets(c, b, floor):
             if overlap_conflicts(a, c, (offset[0] - o_cb[0], offset[1] - o_cb[1])):
                 return True
-        for o_ac in placements(a, c, floor, guard._clean(a, c)):
+        for o_ac in clean_offsets(a, c, floor):
             if overlap_conflicts(c, b, (offset[0] - o_ac[0], offset[1] - o_ac[1])):
                 return True
     return False
@@ -251,7 +278,7 @@ def test_bounds_kept_across_steps_never_hide_a_placement(a, b, family, offset, f
             for y in maps:
                 cells = [np.count_nonzero(m.grid >= WALL) for m in (x, y)]
                 got = cache.bounds.evidence(
-                    x, y, *cells, floor, lambda x=x, y=y: guard._clean(x, y)
+                    x, y, *cells, floor, lambda x=x, y=y: placements(x, y, floor)
                 )
                 if got is None:
                     assert guard._clean(x, y).max() < floor
@@ -272,8 +299,8 @@ def test_a_third_map_far_below_the_floor_is_not_transformed_again(monkeypatch):
     floor = 1 + max(guard._clean(c, b).max(), guard._clean(a, c).max())
     assert np.count_nonzero(c.grid >= WALL) >= floor  # C itself could hold that many
     cache, made = SpectraCache(), []
-    real = family_rival.clean_evidence
-    monkeypatch.setattr(family_rival, "clean_evidence", lambda x, y: made.append(1) or real(x, y))
+    real = family_rival.placements
+    monkeypatch.setattr(family_rival, "placements", lambda *args: made.append(1) or real(*args))
     assert not contested(a, b, (0, 4), [c], floor, cache)
     assert len(made) == 2 and len(cache.bounds) == 2  # C against B, A against C
     cache.new_pass()

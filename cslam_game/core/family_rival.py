@@ -18,13 +18,13 @@ rival) and with how self-similar the world is (measured on the maps, not assumed
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 
 import numpy as np
 
 from .local_map import WALL, LocalMap, free_mask
 from .matching import fft_size
-from .overlap import overlap_conflicts
+from .overlap import clean_agreement, overlap_conflicts
 
 #: bytes of transforms a ``SpectraCache`` keeps (beyond it, transforms are made and let go)
 SPECTRA_BUDGET = 128 * 2**20
@@ -42,8 +42,8 @@ def contested(
     contradicts B on A at ``offset``: B on some C, or some C on A?
 
     Each third map C is correlated with A and with B at one size from a coarse ladder
-    (``size_class``) just above C's extent plus the larger of A's and B's, so C's code
-    planes are transformed once, A's and B's once per size on the ladder, and through
+    (``size_class``) just above C's extent plus the larger of A's and B's, so C's
+    planes (``Spectra``) are transformed once, A's and B's once per size on the ladder, and through
     ``spectra`` once for every candidate of the same pass. (One size for the whole
     family, twice its largest map, made every small map pay for the largest; the values
     are the same at any size that holds the pair.)
@@ -61,11 +61,11 @@ def contested(
 
         def reaching(x: LocalMap, y: LocalMap, shape=shape):
             """``placements`` of Y on X, none when the kept bound rules them all out."""
-            clean = spectra.bounds.evidence(
+            found = spectra.bounds.evidence(
                 x, y, informed[id(x)], informed[id(y)], floor,
-                lambda: clean_evidence(spectra.get(x, shape), spectra.get(y, shape)),
+                lambda: placements(x, y, floor, spectra.get(x, shape), spectra.get(y, shape)),
             )  # fmt: skip
-            return () if clean is None else placements(x, y, floor, clean)
+            return () if found is None else found
 
         for o_cb in reaching(c, b):  # then C on A at offset - o_cb
             if overlap_conflicts(a, c, (offset[0] - o_cb[0], offset[1] - o_cb[1])):
@@ -87,57 +87,83 @@ def size_class(n: int) -> int:
 
 
 def placements(
-    a: LocalMap, b: LocalMap, floor: float, clean: np.ndarray | None = None
-) -> Iterator[tuple[int, int]]:
-    """Frame offsets (B's frame x is A's x + offset) of B's conflict-free placements on A
-    that agree on at least ``floor`` cells; ``clean``: ``clean_evidence`` of the two maps
-    (computed here at their own size when not given)."""
-    if clean is None:
+    a: LocalMap,
+    b: LocalMap,
+    floor: float,
+    sa: Spectra | None = None,
+    sb: Spectra | None = None,
+) -> tuple[list[tuple[int, int]], int]:
+    """The frame offsets (B's frame x is A's x + offset) of B's conflict-free placements
+    on A that agree on at least ``floor`` cells, and an upper bound on B's best
+    conflict-free agreement on A (``BestBounds`` keeps it).
+
+    ``sa``/``sb``: the maps' ``Spectra`` at one size holding the pair (made here when not
+    given). Their correlations give, per shift, the walls on free cells (a conflict)
+    and an upper bound on agreement (walls on walls, landmarks on landmarks); only the
+    few shifts with no such conflict and a bound reaching the floor are counted
+    exactly, on the overlap's cells (``overlap.clean_agreement``).
+    """
+    if sa is None or sb is None:
         shape = (fft_size(a.shape[0] + b.shape[0] - 1), fft_size(a.shape[1] + b.shape[1] - 1))
-        clean = clean_evidence(Spectra(a, shape), Spectra(b, shape))
-    h, w = clean.shape
-    for i, j in zip(*np.nonzero(clean >= floor)):
+        sa, sb = Spectra(a, shape), Spectra(b, shape)
+    clash, bound = shift_bounds(sa, sb)
+    open_ = clash == 0
+    check = open_ & (bound >= floor)
+    best = int(bound[open_ & ~check].max(initial=0))  # the shifts not counted: below floor
+    found = []
+    h, w = bound.shape
+    for i, j in zip(*np.nonzero(check)):
         dr = int(i) if i < a.shape[0] else int(i) - h  # shifts >= 0 first, negative ones wrap
         dc = int(j) if j < a.shape[1] else int(j) - w
-        yield dr - a.origin[0] + b.origin[0], dc - a.origin[1] + b.origin[1]
+        offset = (dr - a.origin[0] + b.origin[0], dc - a.origin[1] + b.origin[1])
+        agree = clean_agreement(a, b, offset)
+        best = max(best, agree)
+        if agree >= floor:
+            found.append(offset)
+    return found, best
 
 
 class Spectra:
-    """One map's code planes (each informative value, free cells, landmark cells) as
-    2-D real FFTs at a given size, for ``clean_evidence`` against any other map; all
-    planes in one array, transformed by one call (not one per plane)."""
+    """One map's wall, free and landmark cells as 2-D real FFTs at a given size, for
+    ``shift_bounds`` against any other map; the three planes transformed by one call."""
 
     def __init__(self, local: LocalMap, shape: tuple[int, int]):
         grid = local.grid
         self.shape = shape
-        codes = np.unique(grid[grid >= WALL]).tolist()
-        self.index = {int(code): k for k, code in enumerate(codes)}  #: code -> plane
-        planes = np.empty((len(codes) + 2, *grid.shape), bool)
-        np.equal(grid, np.array(codes, np.int8).reshape(-1, 1, 1), out=planes[: len(codes)])
-        planes[-2], planes[-1] = free_mask(grid), grid >= 0
+        planes = np.empty((3, *grid.shape), bool)
+        np.equal(grid, WALL, out=planes[0])
+        planes[1], planes[2] = free_mask(grid), grid >= 0
         self.stack = np.fft.rfft2(planes, shape)
-        self.none = np.zeros(self.stack.shape[1:], self.stack.dtype)  #: an empty plane
 
     @property
-    def codes(self):
-        """The informative codes present (a set-like view: ``&`` and ``-`` work)."""
-        return self.index.keys()
+    def wall(self) -> np.ndarray:
+        return self.stack[0]
 
     @property
     def free(self) -> np.ndarray:
-        return self.stack[-2]
+        return self.stack[1]
 
     @property
     def landmark(self) -> np.ndarray:
-        return self.stack[-1]
-
-    def wall(self) -> np.ndarray:
-        k = self.index.get(WALL)
-        return self.none if k is None else self.stack[k]
+        return self.stack[2]
 
     @property
     def nbytes(self) -> int:
         return self.stack.nbytes
+
+
+def shift_bounds(x: Spectra, y: Spectra) -> tuple[np.ndarray, np.ndarray]:
+    """Per shift of Y's map onto X's, laid out [dr % H, dc % W] at the spectra's size:
+    the walls lying on free cells (each a conflict, ``merging.conflicts``), and the
+    walls on walls plus landmarks on landmarks (agreement can be no more: two
+    landmarks may differ, which is a conflict too)."""
+    sums = np.empty((2, *x.wall.shape), x.wall.dtype)
+    np.multiply(x.wall, np.conj(y.free), out=sums[0])
+    sums[0] += x.free * np.conj(y.wall)
+    np.multiply(x.wall, np.conj(y.wall), out=sums[1])
+    sums[1] += x.landmark * np.conj(y.landmark)
+    clash, bound = np.rint(np.fft.irfft2(sums, x.shape)).astype(np.int32)
+    return clash, bound
 
 
 class SpectraCache:
@@ -179,22 +205,25 @@ class BestBounds:
     on the same): a shift that conflicted still does, and a conflict-free shift gains at
     most one agreeing cell per cell either map newly knows. So a pair's best then, plus
     the informative cells both maps gained since, bounds its best now (a shift without
-    overlap then started from 0).
+    overlap then started from 0). What is kept is itself a bound (``placements``
+    counts only the shifts that could reach the floor), which serves the same.
     """
 
     def __init__(self):
-        #: (X uid, Y uid) -> (best clean agreement, X's and Y's informative cells then)
+        #: (X uid, Y uid) -> (bound on the best clean agreement, X's and Y's informative
+        #: cells then)
         self._seen: dict[tuple[int, int], tuple[int, int, int]] = {}
 
     def evidence(self, x: LocalMap, y: LocalMap, x_cells: int, y_cells: int, floor: float, make):
-        """``make()`` (the pair's ``clean_evidence``) recorded, or None when the kept bound
-        shows no shift can reach ``floor``; ``x_cells``/``y_cells``: informative cells now."""
+        """The placements ``make()`` finds (``placements``: offsets and a bound on the
+        best, which is recorded), or None when the kept bound shows no shift can reach
+        ``floor``; ``x_cells``/``y_cells``: informative cells now."""
         seen = self._seen.get((x.uid, y.uid))
         if seen is not None and seen[0] + (x_cells - seen[1]) + (y_cells - seen[2]) < floor:
             return None
-        clean = make()
-        self._seen[(x.uid, y.uid)] = (max(int(clean.max(initial=0)), 0), x_cells, y_cells)
-        return clean
+        found, best = make()
+        self._seen[(x.uid, y.uid)] = (max(best, 0), x_cells, y_cells)
+        return found
 
     def keep_only(self, uids: set[int]) -> None:
         """Forget pairs with a map that is gone (merged, replaced, or a turned copy)."""
@@ -203,19 +232,3 @@ class BestBounds:
 
     def __len__(self) -> int:
         return len(self._seen)
-
-
-def clean_evidence(x: Spectra, y: Spectra) -> np.ndarray:
-    """Agreeing cells of every shift of Y's map onto X's, -1 where the overlap conflicts:
-    ``guard._clean``'s values (its ``overlap_evidence``: walls and equal landmarks agree;
-    a wall on a free cell or two different landmarks conflict), laid out
-    [dr % H, dc % W] at the spectra's size."""
-    common = (x.codes & y.codes) - {WALL}  # plane by plane: faster than one einsum here
-    same = sum((x.stack[x.index[c]] * np.conj(y.stack[y.index[c]]) for c in common), x.none)
-    wall_x, wall_y = x.wall(), y.wall()
-    sums = np.empty((2, *x.none.shape), x.none.dtype)
-    np.add(same, wall_x * np.conj(wall_y), out=sums[0])  # agreeing: equal codes
-    sums[1] = wall_x * np.conj(y.free) + x.free * np.conj(wall_y)  # conflicting: a wall on
-    sums[1] += x.landmark * np.conj(y.landmark) - same  # free, or two different landmarks
-    agree, conflicts = np.rint(np.fft.irfft2(sums, x.shape)).astype(np.int32)
-    return np.where(conflicts == 0, agree, -1)
