@@ -65,21 +65,24 @@ def test_the_search_reports_paths_a_hand_made_map_has():
 
 
 def test_runs_without_numba_fall_back_to_plain_python():
-    """``CSLAM_NO_NUMBA=1`` (or numba missing): the pure-Python search, same run."""
+    """``CSLAM_NO_NUMBA=1`` (or numba missing): numpy's matcher and the pure-Python
+    search, same run as with every kernel loaded from the start (guarded, coordinated)."""
     code = (
-        "from cslam_game.core import kernels; from cslam_game import SimConfig, simulate;"
-        "from cslam_game.core import planning; planning.KERNEL_MIN = 0;"
-        "r = simulate(SimConfig(map='map2', robots=6, strategy='coordinated', seed=3));"
-        "print(kernels.compiled('bfs_to_yellow') is not None, r.steps,"
-        " [m.step for m in r.merges])"
+        "from cslam_game.core import kernels, planning; from cslam_game import SimConfig, simulate;"
+        "planning.KERNEL_MIN = 0; kernels.RUN_MIN = 0;"
+        "r = simulate(SimConfig(map='map2', robots=6, strategy='coordinated', seed=3,"
+        " merge_guard=True, ap=60));"
+        "print(*(kernels.loaded(k) for k in ('bfs_to_yellow', 'pairs_reaching', 'packed',"
+        " 'clean_overlap')), r.steps, [(m.step, m.offset) for m in r.merges])"
     )
     env = dict(os.environ, CSLAM_NO_NUMBA="1")
     plain = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     env.pop("CSLAM_NO_NUMBA")
     usual = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
-    assert plain.stdout.split()[0] == "False"
-    assert plain.stdout.split()[1:] == usual.stdout.split()[1:]
-    assert usual.stdout.split()[1:], usual.stderr
+    assert plain.stdout.split()[:4] == ["False"] * 4, plain.stderr
+    assert usual.stdout.split()[:4] == ["True"] * 4, usual.stderr
+    assert plain.stdout.split()[4:] == usual.stdout.split()[4:]
+    assert len(usual.stdout.split()) > 5, usual.stderr  # the run merged
 
 
 def random_windows(rng: np.random.Generator, n: int, ws: int, top: int) -> np.ndarray:
