@@ -10,6 +10,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from cslam_game import SimConfig, simulate
 from cslam_game.core import kernels, matching, overlap, planning
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.matching import pack_bits, sure_cells
@@ -177,3 +178,19 @@ def test_the_compiled_overlap_count_equals_the_pair_tables(seed):
     with kernel("clean_overlap", True):
         assert overlap.clean_agreement(a, b, offset) == expected
         assert overlap.overlap_conflicts(a, b, offset) == conflicts
+
+
+def test_kernels_are_ready_for_every_call_a_run_makes(monkeypatch):
+    """Loading a kernel warms every specialisation the engine calls (layouts, read-only
+    tables, the rising bar), so no step of a run pays numba's cache read or a compile:
+    a guarded coordinated run with random headings adds no signature."""
+    names = ("bfs_to_yellow", "packed", "pairs_reaching", "clean_overlap")
+    monkeypatch.setattr(kernels, "RUN_MIN", 0)
+    monkeypatch.setattr(planning, "KERNEL_MIN", 0)
+    for name in names:
+        monkeypatch.delitem(kernels._compiled, name, raising=False)
+    ready = {name: set(kernels.compiled(name).signatures) for name in names}
+    config = dict(map="maze61", robots=8, strategy="coordinated", merge_guard=True, seed=1)
+    simulate(SimConfig(**config, max_steps=120))
+    simulate(SimConfig(**config, headings="random", max_steps=120))
+    assert {name: set(kernels.compiled(name).signatures) for name in names} == ready

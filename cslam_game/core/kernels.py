@@ -31,8 +31,32 @@ def compiled(name: str):
         except ImportError:
             _compiled[name] = None
         else:
-            _compiled[name] = _jit(njit, globals()[f"_{name}"])
+            kernel = _jit(njit, globals()[f"_{name}"])
+            _warm(name, kernel)
+            _compiled[name] = kernel
     return _compiled[name]
+
+
+def _warm(name: str, kernel) -> None:
+    """Call ``kernel`` once on tiny inputs of each type the engine passes it, so numba
+    reads its cache (or compiles) now, at a run's start, and not within some step
+    (0.1-0.3 s a kernel): ``loaded`` then means a call costs microseconds."""
+    if name == "bfs_to_yellow":
+        one = np.zeros(1, np.int64)
+        kernel(np.zeros(9, np.uint8), 3, one + 4, one)
+    elif name == "packed":
+        kernel(np.zeros((1, 4), np.int8), 4)
+    elif name == "pairs_reaching":
+        planes = np.zeros((1, 6), np.uint64)
+        kernel(planes, planes, 4, 1)
+        kernel(planes, planes, 4, 1, True)
+    elif name == "clean_overlap":  # whole grids and slices of them, the read-only tables
+        from .merging import AGREES, CONFLICTS
+
+        whole, part = np.zeros((2, 1), np.uint8), np.zeros((2, 2), np.uint8)[:, :1]
+        for a in (whole, part):
+            for b in (whole, part):
+                kernel(a, b, CONFLICTS, AGREES)
 
 
 def _jit(njit, kernel):
