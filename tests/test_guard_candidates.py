@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cslam_game import SimConfig, Simulation
-from cslam_game.core import guard, pair_matching
+from cslam_game.core import guard, pair_matching, translation_rank
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.matching import candidate_windows
 from cslam_game.core.pair_matching import PairMatcher, TranslationBests, pairs_reaching
@@ -202,6 +202,30 @@ def test_kept_translation_bests_of_a_turned_map_equal_a_fresh_listing(seed, turn
         got = guard.candidates(bests.pairs(a, turned, wa, wb, b, base, turn))
         fresh = naive_best_per_translation(pairs_reaching(a, turned, wa, wb, need))
         assert got.tolist() == fresh
+
+
+def test_unchanged_kept_candidates_come_back_as_the_same_ranked_list(monkeypatch):
+    """Maps that did not change: ``TranslationBests`` hands back its kept list itself,
+    known as ranked, so the guard does not sort it again (a swarm's thousands of pairs
+    whose maps changed elsewhere); once a map gains cells, a fresh list is ranked."""
+    rng = np.random.default_rng(5)
+    a, b = related_maps(rng)
+    ws, need = 2, 1
+    bests = TranslationBests(ws, need)
+    windows = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
+    first = bests.pairs(a, b, *windows)
+    ranked = []
+    real = translation_rank._ranked
+    monkeypatch.setattr(translation_rank, "_ranked", lambda p: ranked.append(1) or real(p))
+    again = bests.pairs(a, b, *windows)
+    assert again is first and guard.candidates(again) is again and not ranked
+    assert again.tolist() == naive_best_per_translation(pairs_reaching(a, b, *windows, need))
+    grow(rng, a, 6)
+    windows = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
+    grown = bests.pairs(a, b, *windows)
+    assert grown is not first and grown.tolist() == naive_best_per_translation(
+        pairs_reaching(a, b, *windows, need)
+    )
 
 
 class Forgetful(dict):

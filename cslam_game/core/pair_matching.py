@@ -21,7 +21,7 @@ import numpy as np
 from .local_map import LocalMap
 from .matching import Match, Need, Windows, best_match, pair_blocks, pairs_at_least
 from .rotation import TurnStack, turn_corners, turn_stack
-from .translation_rank import best_per_translation
+from .translation_rank import best_per_translation, ranked_copy
 from .window_table import touched_windows
 
 #: below this many candidate window pairs the full matcher is cheaper than bookkeeping
@@ -563,8 +563,9 @@ class TranslationBests:
         else:
             best = best_per_translation(pairs_reaching(a, b, wa, wb, self.need))
         bounds = a.frame_bounds(), base.frame_bounds()
-        kept_rows = best.astype(np.int32)  # half the memory: up to one row per translation
-        self._kept = _Bests(a.uid, base.uid, len(a.log), len(base.log), *bounds, kept_rows)
+        if kept is None or best is not kept.best:  # int32: half the memory (a row per
+            best = ranked_copy(best, np.int32)  # translation), still known as ranked
+        self._kept = _Bests(a.uid, base.uid, len(a.log), len(base.log), *bounds, best)
         return best
 
     def _since(self, kept: _Bests, a, b, wa, wb, base, base_windows, turn) -> np.ndarray:

@@ -32,6 +32,15 @@ def best_per_translation(pairs: np.ndarray) -> np.ndarray:
     return ranked
 
 
+def ranked_copy(ranked: np.ndarray, dtype) -> np.ndarray:
+    """A list ``best_per_translation`` returned, copied to ``dtype`` (to keep it smaller)
+    and known as ranked too: a kept copy handed back unchanged is not ranked again."""
+    copy = ranked.astype(dtype)
+    copy.flags.writeable = False
+    _RANKED[id(copy)] = copy
+    return copy
+
+
 #: the lists ``best_per_translation`` returned and still alive (an entry leaves with its
 #: list, so an id is never mistaken for a later list's)
 _RANKED: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
