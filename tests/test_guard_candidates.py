@@ -67,6 +67,23 @@ def test_known_offsets_are_tested_like_a_set(offsets):
     assert copied == known and copied.holds(probe[:, 0], probe[:, 1]).tolist() == held.tolist()
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(-9, 9), st.integers(-9, 9)), min_size=1, max_size=30))
+def test_unsettled_candidates_follow_the_known_conflicts(offsets):
+    """The candidates not known to conflict, asked again and again of one list while
+    conflicts are added: always what a plain set says; the same answer object while
+    neither the list nor the set changed (kept, not recomputed)."""
+    rows = np.array([(r + 20, c + 20, 20, 20, 5) for r, c in offsets], np.int32)
+    known = guard.Offsets()
+    for offset in offsets:
+        known.add(offset)
+        got = guard._unsettled(rows, known)
+        plain = [k for k, (r, c) in enumerate(offsets) if (r, c) not in set(known)]
+        assert got == plain
+        assert guard._unsettled(rows, known) is got
+        assert guard._unsettled(rows.copy(), known) == plain  # another list: computed
+
+
 def random_map(rng: np.random.Generator, shape) -> LocalMap:
     codes = np.array([UNKNOWN, WALL, WALL, YELLOW, 0, 1, 2], np.int8)
     grid = codes[rng.integers(0, len(codes), size=shape)]

@@ -23,6 +23,7 @@ every translation come from one set of FFT correlations.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
@@ -125,8 +126,23 @@ class Offsets(set):
         super().__init__()
         self._keys = np.zeros(0, np.int64)  # sorted keys of the offsets added before
         self._new: list[tuple[int, int]] = []
+        #: the last ``unsettled`` answer: (its candidate list, the set's size then, answer)
+        self._last: tuple | None = None
         for offset in offsets:
             self.add(offset)
+
+    def unsettled(self, ranked: np.ndarray) -> list[int]:
+        """Indices of the candidates (rows of ``guard.candidates``) whose offset is not in
+        the set; the answer is kept while the list and the set stay the same (the set
+        only grows: its size says whether it changed), as they do for most pairs of a
+        swarm from one proposal to the next."""
+        last = self._last
+        if last is not None and last[0]() is ranked and last[1] == len(self):
+            return last[2]
+        rows, cols = ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]
+        got = np.flatnonzero(~self.holds(rows, cols)).tolist()
+        self._last = (weakref.ref(ranked), len(self), got)
+        return got
 
     def add(self, offset: tuple[int, int]) -> None:
         if offset not in self:
@@ -153,9 +169,9 @@ def _unsettled(ranked: np.ndarray, conflicting: set | None) -> list[int] | range
     "conflict" without a look: a guarded swarm refuses thousands a step)."""
     if not conflicting:
         return range(len(ranked))
-    rows, cols = ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]
     if isinstance(conflicting, Offsets):
-        return np.flatnonzero(~conflicting.holds(rows, cols)).tolist()
+        return conflicting.unsettled(ranked)
+    rows, cols = ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]
     shifts = zip(rows.tolist(), cols.tolist())
     return [k for k, shift in enumerate(shifts) if shift not in conflicting]
 
