@@ -149,7 +149,8 @@ class Windows:
         key = ("planes", vbits)
         got = self._onehot.get(key)
         if got is None:
-            got = self._onehot[key] = kernels.compiled("packed")(self.cells, vbits)
+            pack = kernels.compiled("packed") or kernels.packed_py  # (numba is there when
+            got = self._onehot[key] = pack(self.cells, vbits)  # the scorer is loaded)
         return got
 
     def bits(self) -> np.ndarray:
@@ -280,8 +281,8 @@ def pair_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int | None = 
 
 
 def _compiled_blocks(x: Windows, ia, y: Windows, jb, need: Need, block: int | None):
-    """``pair_blocks`` by the compiled scorer: blocks of as many pairs as the AND image
-    would hold (the consumer may raise ``need`` between them)."""
+    """``pair_blocks`` by the compiled scorer, in blocks of rows of X as numpy's path
+    cuts them (``BLOCK`` bytes at 8 a pair): the consumer may raise ``need`` between."""
     vbits = value_bits(x, y)
     xp = x.planes(vbits) if ia is None else x.planes(vbits)[ia]
     yp = y.planes(vbits) if jb is None else y.planes(vbits)[jb]
