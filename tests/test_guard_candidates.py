@@ -84,6 +84,25 @@ def test_unsettled_candidates_follow_the_known_conflicts(offsets):
         assert guard._unsettled(rows.copy(), known) == plain  # another list: computed
 
 
+def test_known_offsets_cost_about_eight_bytes_each():
+    """A swarm's pairs know millions of conflicting offsets: 200,000 of them held (and
+    tested) in well under the ~26 MB a Python set of tuples takes."""
+    import tracemalloc
+
+    rng = np.random.default_rng(3)
+    offsets = {tuple(o) for o in rng.integers(-3000, 3000, (200_000, 2)).tolist()}
+    tracemalloc.start()
+    known = guard.Offsets()
+    for offset in offsets:
+        known.add(offset)
+    probe = np.array(sorted(offsets)[:1000], np.int64)
+    assert known.holds(probe[:, 0], probe[:, 1]).all() and len(known) == len(offsets)
+    held, _ = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert held < 4 * 2**20, held
+    assert set(known) == offsets
+
+
 def random_map(rng: np.random.Generator, shape) -> LocalMap:
     codes = np.array([UNKNOWN, WALL, WALL, YELLOW, 0, 1, 2], np.int8)
     grid = codes[rng.integers(0, len(codes), size=shape)]

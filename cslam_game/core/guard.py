@@ -60,7 +60,7 @@ def choose(
     pairs: np.ndarray,
     min_overlap: float = 0.5,
     rivals: Callable[[], int] | None = None,
-    conflicting: set | None = None,
+    conflicting: Offsets | set | None = None,
     others: Callable[[], Iterable[LocalMap]] | None = None,
     spectra: SpectraCache | None = None,
 ) -> Verdict:
@@ -118,18 +118,41 @@ def choose(
     return Verdict(None, refused=len(ranked), first_refused=_first_refused(ranked, first, 1))
 
 
-class Offsets(set):
-    """A set of offsets that also tests many at once (``holds``): a guarded swarm at low
-    AP checks thousands of candidates a step against thousands of known conflicts."""
+class Offsets:
+    """A growing set of offsets that also tests many at once (``holds``): a guarded swarm
+    checks thousands of candidates a step against the conflicts its pairs know. Kept as
+    sorted int64 keys, 8 bytes an offset (a Python set of tuples took ~130: 100 robots
+    on a 512x512 maze knew 1.75 million conflicting offsets by step 400)."""
 
     def __init__(self, offsets=()) -> None:
-        super().__init__()
         self._keys = np.zeros(0, np.int64)  # sorted keys of the offsets added before
-        self._new: list[tuple[int, int]] = []
+        self._new: set[int] = set()  # keys added since (merged into ``_keys`` when read)
         #: the last ``unsettled`` answer: (its candidate list, the set's size then, answer)
         self._last: tuple | None = None
         for offset in offsets:
             self.add(offset)
+
+    def add(self, offset: tuple[int, int]) -> None:
+        self._new.add((int(offset[0]) << 32) + int(offset[1]))
+
+    def __contains__(self, offset) -> bool:
+        key = (int(offset[0]) << 32) + int(offset[1])
+        return key in self._new or self._kept(key)
+
+    def __len__(self) -> int:
+        self._flush()
+        return len(self._keys)
+
+    def __iter__(self):
+        self._flush()
+        for key in self._keys.tolist():
+            row = (key + (1 << 31)) >> 32
+            yield row, key - (row << 32)
+
+    def __eq__(self, other) -> bool:
+        return set(self) == set(other)
+
+    __hash__ = None  # a mutable set
 
     def unsettled(self, ranked: np.ndarray) -> list[int]:
         """Indices of the candidates (rows of ``guard.candidates``) whose offset is not in
@@ -144,27 +167,29 @@ class Offsets(set):
         self._last = (weakref.ref(ranked), len(self), got)
         return got
 
-    def add(self, offset: tuple[int, int]) -> None:
-        if offset not in self:
-            super().add(offset)
-            self._new.append(offset)
-
     def holds(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Per (row, col) offset: is it in the set?"""
-        if self._new:
-            new = np.array(self._new, np.int64).reshape(-1, 2)
-            self._keys = np.sort(np.concatenate([self._keys, _key(new[:, 0], new[:, 1])]))
-            self._new = []
+        self._flush()
         keys = _key(rows, cols)
         at = np.minimum(np.searchsorted(self._keys, keys), max(len(self._keys) - 1, 0))
         return self._keys[at] == keys if len(self._keys) else np.zeros(len(keys), bool)
+
+    def _kept(self, key: int) -> bool:
+        at = int(np.searchsorted(self._keys, key))
+        return at < len(self._keys) and int(self._keys[at]) == key
+
+    def _flush(self) -> None:
+        if self._new:
+            new = np.fromiter(self._new, np.int64, len(self._new))
+            self._keys = np.union1d(self._keys, new)  # sorted, each key once
+            self._new = set()
 
 
 def _key(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     return rows.astype(np.int64) * (1 << 32) + cols
 
 
-def _unsettled(ranked: np.ndarray, conflicting: set | None) -> list[int] | range:
+def _unsettled(ranked: np.ndarray, conflicting: Offsets | set | None) -> list[int] | range:
     """Indices of the candidates not already known to conflict (those are refused as
     "conflict" without a look: a guarded swarm refuses thousands a step)."""
     if not conflicting:
