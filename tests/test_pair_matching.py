@@ -169,3 +169,29 @@ def test_ap_0_keeps_a_turn_where_no_cell_agrees_among_the_ranked_turns():
     assert [(t.turn, t.match.agree) for t in got.ranked()] == [(0, 9), (1, 0), (2, 0), (3, 0)]
     for t in got.ranked():
         assert t.match == best_match(a.grid, cache.turned(b, t.turn).grid, 3, 0)
+
+
+def test_a_run_is_the_same_when_every_kept_list_must_be_listed_again(monkeypatch):
+    """The kept lists of every pair share one budget (``KEPT_LISTS``): with room for one
+    list only, pairs are listed afresh again and again, and the run (guarded, where
+    every pair reaching AP is kept) is the same in every field and final map."""
+    from cslam_game.core.onehot_budget import OneHotBudget
+
+    config = SimConfig(map="maze61", robots=8, seed=2, merge_guard=True, max_steps=300)
+    usual = Simulation(config)
+    expected = usual.run().behaviour(), [g.map.grid.tolist() for g in usual.groups]
+
+    class Counted(OneHotBudget):
+        puts = 0
+
+        def put(self, owner, key, array):
+            Counted.puts += 1
+            return super().put(owner, key, array)
+
+    tiny = Counted(budget=1)
+    monkeypatch.setattr(pair_matching, "KEPT_LISTS", tiny)
+    squeezed = Simulation(config)
+    got = squeezed.run().behaviour(), [g.map.grid.tolist() for g in squeezed.groups]
+    assert got == expected
+    assert len(tiny) <= 1 and Counted.puts > 50 and expected[0]["merges"]
+    assert pair_matching.KEPT_LISTS is tiny

@@ -65,6 +65,15 @@ class OneHotBudget:
                 self._drop(next(iter(self._held)))
         return array
 
+    def drop(self, owner: object, key: object) -> None:
+        """Forget what ``owner`` holds under ``key`` (nothing if it holds nothing)."""
+        with self._lock:
+            self._purge()
+            slot = (id(owner), key)
+            entry = self._held.get(slot)
+            if entry is not None and entry[0]() is owner:
+                self._drop(slot)
+
     def _purge(self) -> None:
         """Drop the arrays of owners that died (caller holds the lock)."""
         while self._dead:

@@ -20,6 +20,7 @@ import numpy as np
 
 from .local_map import LocalMap
 from .matching import Match, Need, Windows, best_match, pair_blocks, pairs_at_least
+from .onehot_budget import OneHotBudget
 from .rotation import TurnStack, turn_corners, turn_stack
 from .translation_rank import best_per_translation, ranked_copy
 from .window_table import touched_windows
@@ -42,6 +43,11 @@ TOPS = 64
 THIN_MIN = 256
 #: a first full listing costlier than this many comparisons falls back to the full matcher
 MAX_FULL = 1 << 32
+#: bytes of kept lists over every pair (and every run in the process) at most: each pair's
+#: own cap (``MAX_KEPT``) times robots² pairs would allow gigabytes on large mazes; past
+#: it the lists used least recently are let go and listed afresh when asked again
+KEPT_BUDGET = 1 << 29
+KEPT_LISTS = OneHotBudget(KEPT_BUDGET)
 
 
 @dataclass(frozen=True)
@@ -73,6 +79,12 @@ class _Checked(_Seen):
     #: next comparison while ``above`` stays the same list
     ranked: list = field(default_factory=list, compare=False, repr=False)
 
+    @property
+    def nbytes(self) -> int:
+        """What it holds, for ``KEPT_LISTS``: ``above`` and, at most as large, its ranked
+        candidates (fixed when made, so the budget's sum stays exact)."""
+        return 2 * self.above.nbytes
+
 
 @dataclass(frozen=True)
 class _Bests(_Seen):
@@ -99,8 +111,20 @@ class PairMatcher:
         #: pairs kept between steps: ``every`` pair reaching AP up to ``MAX_KEPT`` (the
         #: merge guard reads them all), else each turn's top-scoring pairs only (``TOPS``)
         self.cap = None if every else "tops"
-        self._checked: _Checked | None = None
         self._bests = TranslationBests(ws, need)
+
+    @property
+    def _checked(self) -> _Checked | None:
+        """The last comparison's kept list, unless ``KEPT_LISTS`` let it go (then the next
+        comparison lists the pair afresh, as for a new pair: the same result)."""
+        return KEPT_LISTS.get(self, "checked")
+
+    @_checked.setter
+    def _checked(self, checked: _Checked | None) -> None:
+        if checked is None:
+            KEPT_LISTS.drop(self, "checked")
+        else:
+            KEPT_LISTS.put(self, "checked", checked)
 
     def keeps(self, wa: Windows, wb: Windows) -> bool:
         """Is this pair large enough to keep its window pairs across steps?"""
