@@ -24,7 +24,9 @@ BUDGET = 1 << 26
 
 class OneHotBudget:
     """Cached arrays keyed by (owner, key), least recently used first, within ``budget``
-    bytes (one array larger than the budget is kept alone until the next one).
+    bytes (one array larger than the budget is kept alone until the next one). Anything
+    with ``nbytes`` can be held: the pair matcher's kept lists share one such budget
+    too (``pair_matching.KEPT_LISTS``).
 
     An owner's death only appends its weak reference to a list (a C call, not Python
     code: a signal's exception, a sweep worker's SIGTERM, cannot land in it and be
