@@ -6,6 +6,7 @@ from golden import scenes
 
 from cslam_game.config import SimConfig
 from cslam_game.core.result import MergeRecord, RefusalRecord
+from cslam_game.ui import gamelog, palette
 from cslam_game.ui.gamelog import DIVIDER, GameLog, merge_line, refusal_line, undone_line
 from cslam_game.ui.names import ranges
 
@@ -77,3 +78,45 @@ def test_log_lines_name_large_groups_by_runs_of_robot_numbers():
         "1-3",
         "1, 2, 5, 9",
     ]
+
+
+def test_a_step_lists_its_first_refusals_and_counts_the_rest_in_one_line():
+    log = GameLog()
+    cap = gamelog.REFUSALS_PER_STEP
+    log.add("step 4: a merge", step=4)
+    for k in range(cap + 30):
+        log.add_refusal(f"step 5: refusal {k}", palette.REFUSED, 5)
+    log.add_refusal("step 6: refusal 0", palette.REFUSED, 6)
+    texts = [t for t, _ in log]
+    assert texts == [
+        "step 4: a merge",
+        *[f"step 5: refusal {k}" for k in range(cap)],
+        "step 5: 30 more refusals, not listed",
+        "step 6: refusal 0",
+    ]
+    assert [t for t, _ in log.upto(5)][-1] == "step 5: 30 more refusals, not listed"
+
+
+def test_a_look_into_the_past_says_when_older_lines_were_let_go():
+    log = GameLog()
+    for k in range(gamelog.LOG_LINES + 7):
+        log.add(f"line {k}", step=k)
+    assert log.dropped == 7 and len(log) == gamelog.LOG_LINES
+    older = log.upto(3)  # every line of steps up to 3 is gone: the note, not an empty log
+    assert older == [
+        (f"(7 older lines not kept: the log holds {gamelog.LOG_LINES})", palette.TEXT_DIM)
+    ]
+    assert [t for t, _ in log.upto(10)][1:] == ["line 7", "line 8", "line 9", "line 10"]
+
+
+def test_the_count_of_unlisted_refusals_survives_older_lines_being_let_go():
+    log = GameLog()
+    for k in range(gamelog.LOG_LINES - 3):
+        log.add(f"line {k}", step=0)
+    for k in range(gamelog.REFUSALS_PER_STEP + 5):
+        log.add_refusal(f"refusal {k}", palette.REFUSED, 1)
+    for k in range(10):
+        log.add(f"late {k}", step=1)
+        log.add_refusal("one more", palette.REFUSED, 1)
+    more = [t for t, _ in log if "more refusal" in t]
+    assert more == ["step 1: 15 more refusals, not listed"]

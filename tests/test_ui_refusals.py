@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from collections import Counter
+
 import numpy as np
 import pygame
 from golden import scenes
 from golden.scenes import stepped_app as stepped
 
 from cslam_game.config import SimConfig
-from cslam_game.ui import palette
+from cslam_game.ui import gamelog, palette
 from cslam_game.ui.controller import FLASH_STEPS
 from cslam_game.ui.names import ranges
 
@@ -34,6 +36,25 @@ def test_every_refusal_has_one_log_line_and_the_counts_agree():
         )
         status = app.status()
         assert status.refused == len(sim.refusals) == len(lines)
+    finally:
+        app.close()
+
+
+def test_refusals_past_a_steps_share_are_counted_not_lost(monkeypatch):
+    """With one listed line a step, every refusal is still listed or counted."""
+    monkeypatch.setattr(gamelog, "REFUSALS_PER_STEP", 1)
+    app = stepped(SimConfig(map="map2", robots=12, seed=0), 200)  # up to 5 refused a step
+    try:
+        refusals = app.runner.sim.refusals
+        per_step = Counter(rec.step for rec in refusals)
+        listed = [line for line, _ in app.log if "refused" in line]
+        counted = {}
+        for line, _ in app.log:
+            if "more refusal" in line:
+                step, rest = line.removeprefix("step ").split(": ", 1)
+                counted[int(step)] = int(rest.split()[0])
+        assert len(listed) == len(per_step) and counted
+        assert {s: n - 1 for s, n in per_step.items() if n > 1} == counted
     finally:
         app.close()
 

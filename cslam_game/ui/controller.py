@@ -225,10 +225,11 @@ class Controller:
         self._undone_logged = len(shot.undone)
 
     def _log_refusals(self) -> None:
-        """One line per refused alignment, the step it was first refused."""
+        """One line per refused alignment, the step it was first refused (up to
+        ``gamelog.REFUSALS_PER_STEP`` a step, the rest counted)."""
         shot = self.snapshot
         for rec in shot.refusal_list[self._refusals_logged : shot.refusal_count]:
-            self.log.add(*gamelog.refusal_line(rec), step=rec.step)
+            self.log.add_refusal(*gamelog.refusal_line(rec), step=rec.step)
         self._refusals_logged = shot.refusal_count
 
     def _on_finished(self) -> None:

@@ -14,6 +14,9 @@ from . import palette
 from .names import ranges
 
 LOG_LINES = 200
+#: refusal lines listed for one step; the rest are counted in one line, so a guarded
+#: swarm refusing hundreds of placements a step cannot push every other step out
+REFUSALS_PER_STEP = 12
 #: the text of the line a restart leaves between two runs
 DIVIDER = "—" * 4 + " new run " + "—" * 4  #: em dashes: the font has no box-drawing lines
 
@@ -26,23 +29,46 @@ class GameLog:
 
     A line of the current run carries the step it tells of: looking at the past
     shows only the lines up to the shown step, so the log reads as it did then.
-    ``scroll`` counts lines up from the newest shown (the mouse wheel).
+    ``scroll`` counts lines up from the newest shown (the mouse wheel). Lines pushed
+    out are counted (``dropped``) and the log says so at its top.
     """
 
     lines: list[tuple[str, Colour]] = field(default_factory=list)
     steps: list[int | None] = field(default_factory=list)  #: None: an earlier run's line
     scroll: int = 0
+    dropped: int = 0  #: lines pushed out by newer ones
+    _refused: tuple[int | None, int, int] = (None, 0, -1)  #: step, refusals, summary line
 
     def add(self, line: str, colour: Colour = palette.TEXT, step: int | None = None) -> None:
         self.lines.append((line, colour))
         self.steps.append(step)
-        del self.lines[:-LOG_LINES], self.steps[:-LOG_LINES]
+        over = len(self.lines) - LOG_LINES
+        if over > 0:
+            del self.lines[:over], self.steps[:over]
+            self.dropped += over
+            at, count, summary = self._refused
+            self._refused = (at, count, summary - over)
         if self.scroll:
             self.scroll = min(self.scroll + 1, len(self.lines) - 1)
+
+    def add_refusal(self, line: str, colour: Colour, step: int) -> None:
+        """A refusal's line, or past ``REFUSALS_PER_STEP`` of one step, one more counted
+        in that step's "more refused" line."""
+        at, count, summary = self._refused
+        count = count + 1 if at == step else 1
+        if count <= REFUSALS_PER_STEP:
+            self.add(line, colour, step)
+        elif summary >= 0 and self.steps[summary] == step:
+            self.lines[summary] = (more_refused_line(step, count - REFUSALS_PER_STEP), colour)
+        else:
+            self.add(more_refused_line(step, count - REFUSALS_PER_STEP), colour, step)
+            summary = len(self.lines) - 1
+        self._refused = (step, count, summary)
 
     def new_run(self, divider: bool) -> None:
         """The lines so far belong to an ended run; ``divider``: draw a line under them."""
         self.steps = [None] * len(self.lines)
+        self._refused = (None, 0, -1)
         if divider and self.lines and self.lines[-1][0] != DIVIDER:
             self.add(DIVIDER, palette.TEXT_DIM)
         self.scroll = 0
@@ -52,8 +78,12 @@ class GameLog:
         self.scroll = max(0, min(self.scroll + lines, max(len(self.lines) - 1, 0)))
 
     def upto(self, step: int) -> list[tuple[str, Colour]]:
-        """The lines as they stood when ``step`` was the newest step."""
-        return [line for line, at in zip(self.lines, self.steps) if at is None or at <= step]
+        """The lines as they stood when ``step`` was the newest step, under a note when
+        older lines were let go (else a look into the past could show an empty log)."""
+        kept = [line for line, at in zip(self.lines, self.steps) if at is None or at <= step]
+        if not self.dropped:
+            return kept
+        return [(dropped_line(self.dropped), palette.TEXT_DIM), *kept]
 
     def visible(self, step: int, fit: int) -> list[tuple[str, Colour]]:
         """The ``fit`` lines to show at ``step``, ending ``scroll`` lines above the newest."""
@@ -93,6 +123,14 @@ def merge_line(rec: MergeRecord, number: int | None = None) -> tuple[str, Colour
 def undone_line(rec: MergeRecord, step: int) -> tuple[str, Colour]:
     a, b = members_text(rec)
     return f"step {step}: merge of {a} + {b} (step {rec.step}) undone", palette.MATCH_WRONG
+
+
+def more_refused_line(step: int, count: int) -> str:
+    return f"step {step}: {counted(count, 'more refusal')}, not listed"
+
+
+def dropped_line(count: int) -> str:
+    return f"({counted(count, 'older line')} not kept: the log holds {LOG_LINES})"
 
 
 def refusal_line(rec: RefusalRecord) -> tuple[str, Colour]:
