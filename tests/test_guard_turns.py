@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from cslam_game import SimConfig, Simulation
-from cslam_game.core import guard
+from cslam_game.core import confirmation, guard
 from cslam_game.core.directions import DIRECTIONS
 from cslam_game.core.landmarks import table
 from cslam_game.core.local_map import LocalMap
@@ -149,8 +149,11 @@ def test_guard_with_random_headings_leaves_no_wrong_final_map(ap):
 
 
 @pytest.mark.parametrize("seed", [2, 4])  # seeds with an undo that leaves only right merges
-def test_undo_across_turns_along_a_run(seed):
-    """A run with undone merges: after each undo, every group of correct merges is true."""
+def test_undo_across_turns_along_a_run(seed, monkeypatch):
+    """A run with undone merges: after each undo, every group of correct merges is true.
+    (A weaker guard so it undoes: half a window of overlap, one fresh agreeing cell a
+    confirmation.)"""
+    monkeypatch.setattr(confirmation, "EVIDENCE_BITS", 0.0)
     config = SimConfig(
         map="map1",
         robots=5,

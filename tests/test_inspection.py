@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from cslam_game.config import SimConfig
+from cslam_game.core import confirmation
 from cslam_game.core import inspection as ins
 from cslam_game.core.local_map import WALL, YELLOW, LocalMap
 from cslam_game.core.result import MergeRecord, RefusalRecord
@@ -68,6 +69,48 @@ def test_without_conflict_the_pair_reaches_ap():
     b[3] = [W, W, W, 9, 9]  # B's fourth row now agrees with A's walls
     got = judge(*maps(b))
     assert got.verdict == ins.REACHES_AP and got.conflict_count == 0
+
+
+def test_with_the_guard_a_clean_pair_waits_for_its_confirmation_in_bits():
+    """The placement at offset (0, 2) was accepted at step 5 with only B's top row
+    agreeing; since then rows 1-3 came to agree: the inspector weighs them as the
+    guard does, each value by -log2 of its share of both maps' informative cells."""
+    b = [row[:] for row in B_GRID]
+    b[3] = [W, W, W, 9, 9]
+    a, bk = maps(b)
+    then = np.bincount(np.array([3, 4, 5]) - WALL)  # the top row agreed then
+    log = [(5, ((0,), (1,), 0, (0, 2)), then)]
+    got = judge(a, bk, confirmations=(log, 1))
+    assert got.verdict == ins.CONFIRMING
+    values = [v for grid in (A_GRID, b) for row in grid for v in row]  # all informative
+    share = {v: values.count(v) / len(values) for v in set(values)}
+    fresh = [8, 0, 1, 4, 5, 6, W, W, W]  # rows 1-3 of the overlap
+    bits = sum(-np.log2(share[v]) for v in fresh)
+    assert "accepted by the guard at step 5" in got.words
+    assert f"weigh {confirmation.EVIDENCE_BITS:.1f} bits ({bits:.1f} so far)" in got.words
+    # before the record was made (count 0), or once it was dropped, nothing waits
+    assert (
+        "merges it once new observations confirm it" in judge(a, bk, confirmations=(log, 0)).words
+    )
+    log.append((6, ((0,), (1,), 0, (0, 2)), None))
+    assert "merges it once" in judge(a, bk, confirmations=(log, 2)).words
+    other = [(5, ((0,), (1,), 0, (1, 1)), then)]
+    assert "another placement (offset (1, 1)" in judge(a, bk, confirmations=(other, 1)).words
+
+
+def test_a_guarded_run_shows_its_waiting_placements():
+    """In a real guarded run, some step has a pair waiting; the inspector says so with the
+    step the guard first accepted it."""
+    sim = Simulation(SimConfig(map="map1", robots=5, seed=0, merge_guard=True))
+    while not sim.finished:
+        sim.step()
+        first = sim.proposer.confirmations.first
+        for (ma, mb, turn, offset), (step, _) in first.items():
+            got = ins.inspect_pair(sim, ma[0] + 1, mb[0] + 1)
+            if got.verdict == ins.CONFIRMING and (got.turn, got.offset) == (turn, offset):
+                assert f"at step {step}:" in got.words
+                return
+    raise AssertionError("no step had a placement waiting for its confirmation")
 
 
 def test_out_of_range_and_lost_come_before_the_match():

@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cslam_game import SimConfig, Simulation
-from cslam_game.core import matching, pair_matching
+from cslam_game.core import confirmation, matching, pair_matching
 from cslam_game.core.guard import candidates
 from cslam_game.core.local_map import UNKNOWN, YELLOW, LocalMap
 from cslam_game.core.matching import best_match, candidate_windows, required_agree
@@ -106,9 +106,11 @@ def test_the_guard_at_low_ap_frees_old_map_versions_without_the_cyclic_collector
     assert held < STEP_PEAK
 
 
-def test_caches_hold_only_the_live_maps_after_undone_merges():
-    """The merge guard undoes merges and replaces maps: their windows and turned copies
-    must go with them, or a long run keeps every map it ever had."""
+def test_caches_hold_only_the_live_maps_after_undone_merges(monkeypatch):
+    """The merge guard undoes merges and replaces maps: their windows, turned copies and
+    value counts must go with them, or a long run keeps every map it ever had. (A
+    weaker confirmation, one fresh agreeing cell, so the guard merges wrongly and undoes.)"""
+    monkeypatch.setattr(confirmation, "EVIDENCE_BITS", 0.0)
     for seed in range(3):
         config = SimConfig(map="map1", robots=6, ws=3, ap=50, merge_guard=True, seed=seed)
         sim = Simulation(config)
@@ -117,6 +119,7 @@ def test_caches_hold_only_the_live_maps_after_undone_merges():
             live = {g.map.uid for g in sim.groups}
             assert set(sim._window_cache) <= live
             assert {uid for uid, _ in sim._turn_cache._maps} <= live
+            assert set(sim.proposer.value_counts) <= live
         if sim.undone:
             return
     raise AssertionError("no run undid a merge: the test proves nothing")

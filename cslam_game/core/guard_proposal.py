@@ -12,12 +12,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .confirmation import Confirmations
+import numpy as np
+
+from .confirmation import Confirmations, surprisal, value_counts
 from .family_rival import SpectraCache
 from .groups import Group
 from .guard import Offsets, Verdict, best_clean, choose
 from .local_map import LocalMap
-from .overlap import clean_agreement
+from .overlap import agreeing_codes
 from .pair_matching import TranslationBests
 from .rotation import turn_windows
 
@@ -47,6 +49,8 @@ class GuardProposer:
         self.best_cleans: dict[tuple, tuple[tuple[int, int], int]] = {}
         #: placements waiting for new observations to confirm them
         self.confirmations = Confirmations()
+        #: per map uid: its informative cells per code, with its version (``_counts``)
+        self.value_counts: dict[int, tuple[tuple[int, int], np.ndarray]] = {}
 
     def new_pass(self) -> None:
         """A pass over the pairs begins: sensing or a merge may have changed live maps."""
@@ -110,8 +114,20 @@ class GuardProposer:
         """Has the placement been confirmed by observations made since the guard first
         accepted it (``core/confirmation.py``)?"""
         key = (tuple(ga.members), tuple(gb.members), turn, offset)
-        agree = clean_agreement(ga.map, b_map, offset)
-        return self.confirmations.confirmed(key, self.sim.step_count, agree)
+        agreeing = agreeing_codes(ga.map, b_map, offset)
+
+        def weights():  # what a chance agreement on each code is worth in these two maps
+            return surprisal(self._counts(ga.map), self._counts(b_map))
+
+        return self.confirmations.confirmed(key, self.sim.step_count, agreeing, weights)
+
+    def _counts(self, local: LocalMap) -> np.ndarray:
+        """``value_counts`` of a map, kept while it does not change."""
+        stamp = (local.uid, local.version)
+        seen = self.value_counts.get(local.uid)
+        if seen is None or seen[0] != stamp:
+            seen = self.value_counts[local.uid] = (stamp, value_counts(local.grid))
+        return seen[1]
 
     def other_maps(self, ga: Group, gb: Group):
         """The family (``family_rival``): the other live maps that A or B hear this step
@@ -160,8 +176,12 @@ class GuardProposer:
         if len(self.turned_bests) > turns * len(live) * (len(live) - 1) // 2:
             for key in [k for k in self.turned_bests if not (k[0] in live and k[1] in live)]:
                 del self.turned_bests[key]
-        self.confirmations.keep_only({tuple(g.members) for g in self.sim.groups})
+        self.confirmations.keep_only(
+            {tuple(g.members) for g in self.sim.groups}, self.sim.step_count
+        )
         self.spectra.bounds.keep_only(maps)
+        for uid in [u for u in self.value_counts if u not in maps]:  # (and turned copies:
+            del self.value_counts[uid]  # a new uid a version)
         for cache in (self.conflicts, self.verdicts, self.best_cleans):
             if len(cache) > 2 * turns * len(maps) ** 2:
                 for key in [k for k in cache if not {k[0], k[1]} <= maps]:

@@ -16,10 +16,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import confirmation
 from .local_map import WALL, LocalMap
 from .matching import Match, best_match
 from .merging import frame_offset
-from .overlap import conflict_cells
+from .overlap import agreeing_codes, conflict_cells
 from .result import MAX_REFUSAL_CELLS, MergeRecord, RefusalRecord
 from .rotation import turned_map
 
@@ -35,6 +36,7 @@ OUT_OF_RANGE = "out of radio range"
 LOST = "message lost"
 TOO_SMALL = "maps smaller than WS x WS"
 REACHES_AP = "reaches AP"
+CONFIRMING = "waiting for confirmation"
 
 
 def informative(codes: np.ndarray) -> np.ndarray:
@@ -106,12 +108,15 @@ def judge(
     in_range: bool = True,
     lost: bool = False,
     refusals: Sequence[RefusalRecord] = (),
+    confirmations: tuple[list, int] | None = None,
 ) -> Inspection:
     """The verdict on two unmerged groups' maps (A: the lower key), from the records given.
 
     Order of reasons: the radio first (no exchange, no match this step), then the
     maps' size, then AP, then the refusal records of these very groups at this
-    alignment (the conflict check, or the guard's reason).
+    alignment (the conflict check, or the guard's reason), then, with the merge guard
+    (``confirmations``: its log and how much of it had happened), what the placement
+    waits for (``core/confirmation.py``).
     """
     base = dict(robots=robots, ap=ap, ws=ws, members=members)
     found = best_turned(a, b, ws, turns, table)
@@ -158,8 +163,36 @@ def judge(
             **base,
             **detail,
         )
+    if confirmations is not None:
+        words = _awaiting(a, bk, members, turn, offset, confirmations, pct)
+        return Inspection(verdict=CONFIRMING, words=words, **base, **detail)
     words = f"{pct} >= AP and no conflict: they merge"
     return Inspection(verdict=REACHES_AP, words=words, **base, **detail)
+
+
+def _awaiting(a, bk, members, turn: int, offset, confirmations, pct: str) -> str:
+    """What the guard's placement of B on A waits for: the bits its newly agreeing cells
+    weigh so far against what a confirmation takes."""
+    zero_based = tuple(tuple(m - 1 for m in side) for side in members)
+    open_ = confirmation.waiting(*confirmations, zero_based)
+    for key, step, then in open_:
+        if key[2:] == (turn, offset):
+            weights = confirmation.surprisal(
+                confirmation.value_counts(a.grid), confirmation.value_counts(bk.grid)
+            )
+            bits = confirmation.fresh_bits(agreeing_codes(a, bk, offset), then, weights)
+            return (
+                f"{pct} >= AP, no conflict; accepted by the guard at step {step}: it merges"
+                f" once new observations that agree weigh {confirmation.EVIDENCE_BITS:.1f}"
+                f" bits ({bits:.1f} so far)"
+            )
+    if open_:
+        key, step, _ = open_[0]
+        return (
+            f"{pct} >= AP, no conflict; the guard waits to confirm another placement"
+            f" (offset {key[3]}, accepted at step {step})"
+        )
+    return f"{pct} >= AP, no conflict; the guard merges it once new observations confirm it"
 
 
 def _refusal_for(refusals, members, turn: int, offset, turned: bool) -> RefusalRecord | None:
@@ -228,4 +261,13 @@ def inspect_pair(sim, ra: int, rb: int) -> Inspection:
         in_range=near,
         lost=lost,
         refusals=sim.refusals,
+        confirmations=_confirmations(sim),
     )
+
+
+def _confirmations(sim) -> tuple[list, int] | None:
+    """The guard's confirmation log as ``judge`` reads it (None without the guard)."""
+    if sim.proposer is None:
+        return None
+    log = sim.proposer.confirmations.log
+    return log, len(log)

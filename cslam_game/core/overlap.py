@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernels
-from .local_map import LocalMap
+from .local_map import WALL, LocalMap
 from .merging import AGREES, CONFLICTS, pair_codes
 
 
@@ -35,6 +35,14 @@ def clean_agreement(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> int:
     if CONFLICTS.take(pairs).any():
         return -1
     return int(np.count_nonzero(AGREES.take(pairs)))
+
+
+def agreeing_codes(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> np.ndarray:
+    """The overlap's agreeing cells per code (index code - WALL; ``AGREES``: equal walls
+    or landmark values), what the guard's confirmation weighs."""
+    sub_a, sub_b, _ = overlap_slices(a, b, offset)
+    agree = AGREES.take(pair_codes(sub_a, sub_b))
+    return np.bincount(sub_a[agree].astype(np.intp) - WALL)
 
 
 def conflict_cells(a: LocalMap, b: LocalMap, offset: tuple[int, int], limit: int):

@@ -54,6 +54,7 @@ def inspect(shot: Snapshot, ra: int, rb: int) -> Inspection:
         in_range=in_range(shot, ga, gb),
         lost=(ga.key, gb.key) in shot.lost,
         refusals=shot.refusals,
+        confirmations=None if shot.confirm_log is None else (shot.confirm_log, shot.confirm_count),
     )
 
 

@@ -25,6 +25,7 @@ VERDICT_COLOUR = {
     ins.LOST: palette.PAUSED,
     ins.TOO_SMALL: palette.TEXT_DIM,
     ins.REACHES_AP: palette.RUNNING,
+    ins.CONFIRMING: palette.RUNNING,
 }
 CELL_COLOUR = {
     ins.AGREE: palette.AGREE,

@@ -183,6 +183,10 @@ class Snapshot:
     ending: str | None = None
     #: group key pairs (0-based) whose exchange of maps was lost this step (``comm_loss``)
     lost: tuple[tuple[int, int], ...] = ()
+    #: the merge guard's append-only confirmation log (``core/confirmation.py``) and how
+    #: much of it had happened by this step; None without the guard
+    confirm_log: list | None = None
+    confirm_count: int = 0
 
     @property
     def wrong_merges(self) -> int:
@@ -250,6 +254,8 @@ class Snapshotter:
             stalled=sim.stalled,
             ending=_ending(sim) if sim.finished else None,
             lost=tuple(k for k, gone in getattr(sim.radio, "_lost", {}).items() if gone),
+            confirm_log=None if sim.proposer is None else sim.proposer.confirmations.log,
+            confirm_count=0 if sim.proposer is None else len(sim.proposer.confirmations.log),
         )
 
     def _view(self, local: LocalMap, members: tuple[int, ...]) -> MapView:
