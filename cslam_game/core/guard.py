@@ -31,7 +31,7 @@ import numpy as np
 
 from .family_rival import SpectraCache, contested
 from .local_map import WALL, YELLOW, LocalMap
-from .matching import shift_correlation
+from .matching import correlation_shape, from_spectrum, shift_spectrum
 from .overlap import clean_agreement
 from .translation_rank import best_per_translation as candidates
 
@@ -230,14 +230,15 @@ def best_clean(a: LocalMap, b: LocalMap) -> int:
 def overlap_evidence(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Agreeing and conflicting cells of the whole overlap, for every array shift of B onto A.
 
-    Laid out as ``matching.shift_correlation``: index [dr % H, dc % W].
+    Laid out as ``matching.shift_correlation``: index [dr % H, dc % W]. A conflict is a
+    wall on a free cell, or two landmarks of different values (both landmarks, less the
+    equal ones); the equal landmarks are part of the agreement, so one spectrum serves
+    both (spectra add: two inverse transforms in all).
     """
     codes = np.intersect1d(np.unique(a[a >= WALL]), np.unique(b[b >= WALL]))
-    agree = shift_correlation([(a == c, b == c) for c in codes], a.shape, b.shape)
+    shape = correlation_shape(a.shape, b.shape)
+    walls = shift_spectrum([(a == c, b == c) for c in codes if c == WALL], shape)
+    landmarks = shift_spectrum([(a == c, b == c) for c in codes if c >= 0], shape)
     free_a, free_b = (a == YELLOW) | (a >= 0), (b == YELLOW) | (b >= 0)
-    landmarks = [c for c in codes if c >= 0]
-    clash = shift_correlation(
-        [(a == WALL, free_b), (free_a, b == WALL), (a >= 0, b >= 0)], a.shape, b.shape
-    )
-    same_landmark = shift_correlation([(a == c, b == c) for c in landmarks], a.shape, b.shape)
-    return agree, clash - same_landmark
+    clash = shift_spectrum([(a == WALL, free_b), (free_a, b == WALL), (a >= 0, b >= 0)], shape)
+    return from_spectrum(walls + landmarks, shape), from_spectrum(clash - landmarks, shape)

@@ -592,10 +592,26 @@ def shift_correlation(pairs, a_shape, b_shape) -> np.ndarray:
     by (dr, dc) array cells onto A. Shifts range over every non-empty overlap. One FFT
     correlation (exact after rounding) serves all shifts at once.
     """
-    shape = (fft_size(a_shape[0] + b_shape[0] - 1), fft_size(a_shape[1] + b_shape[1] - 1))
+    shape = correlation_shape(a_shape, b_shape)
+    return from_spectrum(shift_spectrum(pairs, shape), shape)
+
+
+def correlation_shape(a_shape, b_shape) -> tuple[int, int]:
+    """The FFT size ``shift_correlation`` lays every shift of B onto A in."""
+    return fft_size(a_shape[0] + b_shape[0] - 1), fft_size(a_shape[1] + b_shape[1] - 1)
+
+
+def shift_spectrum(pairs, shape) -> np.ndarray:
+    """The summed spectrum of ``shift_correlation``'s pairs at FFT size ``shape``: spectra
+    add, so sums and differences of correlations cost one inverse transform."""
     spectrum = np.zeros((shape[0], shape[1] // 2 + 1), dtype=np.complex128)
     for image_a, image_b in pairs:
         spectrum += np.fft.rfft2(image_a, shape) * np.conj(np.fft.rfft2(image_b, shape))
+    return spectrum
+
+
+def from_spectrum(spectrum: np.ndarray, shape) -> np.ndarray:
+    """Counts per shift from a summed spectrum (exact after rounding)."""
     return np.rint(np.fft.irfft2(spectrum, shape)).astype(np.int32)
 
 

@@ -1,0 +1,54 @@
+"""The guard's correlations of every translation count what a cell-by-cell look counts."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cslam_game.core.guard import overlap_evidence
+from cslam_game.core.local_map import UNKNOWN, WALL
+from cslam_game.core.merging import AGREES, CONFLICTS, pair_codes
+
+CODES = st.integers(min_value=UNKNOWN, max_value=12)
+
+
+def grids(max_side: int = 7):
+    shape = st.tuples(st.integers(1, max_side), st.integers(1, max_side))
+    return shape.flatmap(
+        lambda s: st.lists(CODES, min_size=s[0] * s[1], max_size=s[0] * s[1]).map(
+            lambda v: np.array(v, np.int8).reshape(s)
+        )
+    )
+
+
+def naive(a: np.ndarray, b: np.ndarray, dr: int, dc: int) -> tuple[int, int]:
+    """Agreeing and conflicting cells with B shifted by (dr, dc) array cells onto A."""
+    agree = conflict = 0
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            bi, bj = i - dr, j - dc
+            if 0 <= bi < b.shape[0] and 0 <= bj < b.shape[1]:
+                code = pair_codes(a[i : i + 1, j : j + 1], b[bi : bi + 1, bj : bj + 1])
+                agree += int(AGREES.take(code)[0, 0])
+                conflict += int(CONFLICTS.take(code)[0, 0])
+    return agree, conflict
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids(), grids())
+def test_every_shifts_agreement_and_conflicts_equal_a_cell_by_cell_count(a, b):
+    agree, conflicts = overlap_evidence(a, b)
+    h, w = agree.shape
+    for dr in range(-(b.shape[0] - 1), a.shape[0]):
+        for dc in range(-(b.shape[1] - 1), a.shape[1]):
+            got = int(agree[dr % h, dc % w]), int(conflicts[dr % h, dc % w])
+            assert got == naive(a, b, dr, dc), (dr, dc)
+
+
+def test_a_hand_made_pair_walls_and_landmarks():
+    """B's wall on A's free 3 conflicts, B's 5 on A's 4 conflicts, the wall pair agrees."""
+    a = np.array([[WALL, 3, 4]], np.int8)
+    b = np.array([[WALL, WALL, 5]], np.int8)
+    agree, conflicts = overlap_evidence(a, b)
+    assert (int(agree[0, 0]), int(conflicts[0, 0])) == (1, 2)
