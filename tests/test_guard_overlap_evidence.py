@@ -1,4 +1,5 @@
-"""The guard's correlations of every translation count what a cell-by-cell look counts."""
+"""The guard's view of every translation: the correlations count what a cell-by-cell look
+counts, and the ambiguity test finds the rival those counts give."""
 
 from __future__ import annotations
 
@@ -6,8 +7,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from cslam_game.core import guard
 from cslam_game.core.guard import overlap_evidence
-from cslam_game.core.local_map import UNKNOWN, WALL
+from cslam_game.core.local_map import UNKNOWN, WALL, LocalMap
 from cslam_game.core.merging import AGREES, CONFLICTS, pair_codes
 
 CODES = st.integers(min_value=UNKNOWN, max_value=12)
@@ -52,3 +54,27 @@ def test_a_hand_made_pair_walls_and_landmarks():
     b = np.array([[WALL, WALL, 5]], np.int8)
     agree, conflicts = overlap_evidence(a, b)
     assert (int(agree[0, 0]), int(conflicts[0, 0])) == (1, 2)
+
+
+def offsets_of(clean: np.ndarray, a: LocalMap, b: LocalMap) -> dict[tuple[int, int], int]:
+    """Every translation's clean agreement (-1: conflict) by frame offset."""
+    h, w = clean.shape
+    found = {}
+    for dr in range(-(b.shape[0] - 1), a.shape[0]):
+        for dc in range(-(b.shape[1] - 1), a.shape[1]):
+            offset = (dr - a.origin[0] + b.origin[0], dc - a.origin[1] + b.origin[1])
+            found[offset] = int(clean[dr % h, dc % w])
+    return found
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids(), grids(), st.tuples(st.integers(-3, 3), st.integers(-3, 3)), st.data())
+def test_the_ambiguity_tests_rival_is_the_best_other_clean_translation(ga, gb, origin, data):
+    """``_rivalled`` (bounds, then exact counts where they leave a translation) says yes
+    exactly when some other translation's clean agreement reaches the floor."""
+    a, b = LocalMap(ga, origin), LocalMap(gb, (0, 0))
+    clean = offsets_of(guard._clean(a, b), a, b)
+    offset = data.draw(st.sampled_from(sorted(clean)))
+    floor = data.draw(st.floats(0.5, 12))
+    expected = any(v >= floor for o, v in clean.items() if o != offset)
+    assert guard._rivalled(a, b, offset, floor, guard.SpectraCache()) == expected

@@ -17,8 +17,10 @@ overlap that happens not to conflict. The guard accepts a translation only when
    that contradicts it (``family_rival``).
 
 Candidates are tried best first (SPEC's order), so when the best is refused the
-next ones above AP get their chance in the same step. Agreement and conflicts of
-every translation come from one set of FFT correlations.
+next ones above AP get their chance in the same step. The other translations of the
+ambiguity test are bounded by three FFT correlations (walls on free cells; walls on
+walls plus landmarks on landmarks) and counted exactly only where the bound leaves
+them (``family_rival.placements``, shared with the family test).
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .family_rival import SpectraCache, contested
+from .family_rival import SpectraCache, contested, placements, size_class
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import correlation_shape, from_spectrum, shift_spectrum
 from .overlap import clean_agreement
@@ -81,7 +83,7 @@ def choose(
     """
     if len(pairs) == 0:
         return Verdict(None)
-    whole: list = []  # (clean agreement per translation, its two best), when first needed
+    spectra = SpectraCache() if spectra is None else spectra
     first = None
     need = max(min_overlap * ws * ws, 1)
     ranked = candidates(pairs)
@@ -94,23 +96,12 @@ def choose(
             conflicting.add(offset)
         reason = "conflict" if agree < 0 else "thin" if agree < need else "ambiguous"
         if reason == "ambiguous":
-            if not whole:
-                clean = _clean(a, b)
-                whole += [clean.ravel(), np.argsort(clean.ravel())[-2:], clean.shape]
-            clean, top2, shape = whole
-            shift = (offset[0] + a.origin[0] - b.origin[0], offset[1] + a.origin[1] - b.origin[1])
-            at = (shift[0] % shape[0]) * shape[1] + shift[1] % shape[1]
-            rival = clean[top2[0]] if top2[-1] == at else clean[top2[-1]]
-            if rival < AMBIGUITY * agree and rivals is not None:
-                rival = max(rival, rivals())
             floor = AMBIGUITY * agree
-            if (
-                rival < floor
-                and others is not None
-                and contested(a, b, offset, others(), floor, spectra)
-            ):
-                rival = floor  # a contradicting placement through another map
-            if rival < AMBIGUITY * agree:
+            if not (
+                _rivalled(a, b, offset, floor, spectra)
+                or (rivals is not None and rivals() >= floor)
+                or (others is not None and contested(a, b, offset, others(), floor, spectra))
+            ):  # no other translation, turn or placement through another map comes close
                 first = _first_refused(ranked, first, k)
                 return Verdict(offset, row[4], window_a, window_b, k, first)
         if k == 0:
@@ -223,8 +214,17 @@ def _clean(a: LocalMap, b: LocalMap) -> np.ndarray:
 
 def best_clean(a: LocalMap, b: LocalMap) -> int:
     """Agreeing cells of B's best conflict-free translation onto A (-1: none)."""
-    agree, conflicts = overlap_evidence(a.grid, b.grid)
-    return int(np.where(conflicts == 0, agree, -1).max())
+    return int(_clean(a, b).max())
+
+
+def _rivalled(a: LocalMap, b: LocalMap, offset, floor: float, spectra: SpectraCache) -> bool:
+    """Does a conflict-free translation of B onto A other than ``offset`` agree on at
+    least ``floor`` cells? Exact: ``family_rival.placements`` bounds every translation
+    from three planes per map and counts only the few its bounds leave (the maps'
+    transforms kept in ``spectra`` for the pass)."""
+    shape = size_class(a.shape[0] + b.shape[0] - 1), size_class(a.shape[1] + b.shape[1] - 1)
+    found, _ = placements(a, b, floor, spectra.get(a, shape), spectra.get(b, shape))
+    return any(other != offset for other in found)
 
 
 def overlap_evidence(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
