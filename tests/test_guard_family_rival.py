@@ -192,6 +192,28 @@ def test_the_pass_cache_follows_map_versions_and_keeps_within_its_budget():
     assert same(shift_bounds(tiny.get(a, shape), tiny.get(b, shape)), after)
 
 
+def test_a_new_pass_keeps_the_transforms_of_maps_that_did_not_change():
+    """After a merge (a new pass) only the changed maps are transformed again; what the
+    last pass did not ask for is let go."""
+    a = explored(HOOKS, LEFT + [(3, 3)], (1, 1))
+    b = explored(HOOKS, RIGHT, (1, 5))
+    shape = (16, 16)
+    cache = SpectraCache()
+    sa, sb = cache.get(a, shape), cache.get(b, shape)
+    cache.new_pass()
+    assert cache.get(a, shape) is sa and cache.get(b, shape) is sb  # unchanged: kept
+    cache.new_pass()
+    a.set(2, 0, WALL)  # a changes; this pass asks for its new version only
+    fresh = cache.get(a, shape)
+    assert fresh is not sa and (fresh.stack == Spectra(a, shape).stack).all()
+    assert cache.get(b, shape) is sb
+    cache.new_pass()
+    assert set(cache._kept.values()) == {fresh, sb}  # the old version went
+    assert cache._bytes == fresh.nbytes + sb.nbytes
+    cache.new_pass()  # a pass that asked for nothing
+    assert not cache._kept and cache._bytes == 0
+
+
 @given(st.integers(1, 5000))
 def test_size_classes_hold_the_need_with_fast_factors_and_little_waste(n):
     size = size_class(n)

@@ -11,6 +11,7 @@ from cslam_game.core import guard
 from cslam_game.core.guard import overlap_evidence
 from cslam_game.core.local_map import UNKNOWN, WALL, LocalMap
 from cslam_game.core.merging import AGREES, CONFLICTS, pair_codes
+from cslam_game.core.overlap import conflict_cells
 
 CODES = st.integers(min_value=UNKNOWN, max_value=12)
 
@@ -78,3 +79,21 @@ def test_the_ambiguity_tests_rival_is_the_best_other_clean_translation(ga, gb, o
     floor = data.draw(st.floats(0.5, 12))
     expected = any(v >= floor for o, v in clean.items() if o != offset)
     assert guard._rivalled(a, b, offset, floor, guard.SpectraCache()) == expected
+
+
+@settings(max_examples=40, deadline=None)
+@given(grids(), grids(), st.tuples(st.integers(-4, 4), st.integers(-4, 4)), st.integers(0, 5))
+def test_a_refusals_cells_are_the_overlaps_conflicts_row_major_in_as_frame(ga, gb, offset, limit):
+    a, b = LocalMap(ga, (1, 0)), LocalMap(gb, (0, 2))
+    naive_cells = []
+    for i in range(ga.shape[0]):
+        for j in range(ga.shape[1]):
+            fr, fc = i - a.origin[0], j - a.origin[1]  # A's frame
+            bi, bj = fr - offset[0] + b.origin[0], fc - offset[1] + b.origin[1]
+            if 0 <= bi < gb.shape[0] and 0 <= bj < gb.shape[1]:
+                code = pair_codes(ga[i : i + 1, j : j + 1], gb[bi : bi + 1, bj : bj + 1])
+                if CONFLICTS.take(code)[0, 0]:
+                    naive_cells.append((fr, fc))
+    count, cells = conflict_cells(a, b, offset, limit)
+    assert count == len(naive_cells) and cells == tuple(naive_cells[:limit])
+    assert all(type(v) is int for cell in cells for v in cell)  # plain ints: JSON, hashing

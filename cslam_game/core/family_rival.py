@@ -167,25 +167,31 @@ def shift_bounds(x: Spectra, y: Spectra) -> tuple[np.ndarray, np.ndarray]:
 
 
 class SpectraCache:
-    """The transforms of one pass of the guard over the pairs (the family test asks for
-    the same maps for every candidate it weighs), within ``SPECTRA_BUDGET`` bytes.
+    """The transforms of the guard's passes over the pairs (the family test asks for the
+    same maps for every candidate it weighs), within ``SPECTRA_BUDGET`` bytes.
 
-    ``new_pass`` empties it: the caller calls it whenever a live map may have changed
-    (a step's sensing, a merge); a map is known by (uid, version) and the size."""
+    A map is known by (uid, version) and the size, so a transform never outlives what
+    it was made of. ``new_pass`` (called whenever a live map may have changed: a
+    step's sensing, a merge) keeps only the transforms the last pass asked for: a map
+    that changed is asked for under its new version, so its old ones go one pass
+    later; one that did not (most of them after a merge) keeps its own."""
 
     def __init__(self, budget: int = SPECTRA_BUDGET):
         self.budget = budget
         self._kept: dict[tuple, Spectra] = {}
+        self._used: set[tuple] = set()
         self._bytes = 0
         #: kept across passes: what each pair's evidence allowed (see ``BestBounds``)
         self.bounds = BestBounds()
 
     def new_pass(self) -> None:
-        self._kept.clear()
-        self._bytes = 0
+        self._kept = {key: got for key, got in self._kept.items() if key in self._used}
+        self._bytes = sum(got.nbytes for got in self._kept.values())
+        self._used = set()
 
     def get(self, local: LocalMap, shape: tuple[int, int]) -> Spectra:
         key = (local.uid, local.version, shape)
+        self._used.add(key)
         got = self._kept.get(key)
         if got is None:
             got = Spectra(local, shape)

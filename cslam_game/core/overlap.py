@@ -52,7 +52,7 @@ def conflict_cells(a: LocalMap, b: LocalMap, offset: tuple[int, int], limit: int
     """
     mask, (top, left) = overlap_conflict_mask(a, b, offset)
     rows, cols = np.nonzero(mask)
-    cells = tuple((int(r) + top, int(c) + left) for r, c in zip(rows[:limit], cols[:limit]))
+    cells = tuple(zip((rows[:limit] + top).tolist(), (cols[:limit] + left).tolist()))
     return int(rows.size), cells
 
 
