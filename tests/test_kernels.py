@@ -74,16 +74,16 @@ def test_runs_without_numba_fall_back_to_plain_python():
         "r = simulate(SimConfig(map='map2', robots=6, strategy='coordinated', seed=3,"
         " merge_guard=True, ap=60));"
         "print(*(kernels.loaded(k) for k in ('bfs_to_yellow', 'pairs_reaching', 'packed',"
-        " 'clean_overlap')), r.steps, [(m.step, m.offset) for m in r.merges])"
+        " 'clean_overlap', 'clean_overlaps')), r.steps, [(m.step, m.offset) for m in r.merges])"
     )
     env = dict(os.environ, CSLAM_NO_NUMBA="1")
     plain = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     env.pop("CSLAM_NO_NUMBA")
     usual = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
-    assert plain.stdout.split()[:4] == ["False"] * 4, plain.stderr
-    assert usual.stdout.split()[:4] == ["True"] * 4, usual.stderr
-    assert plain.stdout.split()[4:] == usual.stdout.split()[4:]
-    assert len(usual.stdout.split()) > 5, usual.stderr  # the run merged
+    assert plain.stdout.split()[:5] == ["False"] * 5, plain.stderr
+    assert usual.stdout.split()[:5] == ["True"] * 5, usual.stderr
+    assert plain.stdout.split()[5:] == usual.stdout.split()[5:]
+    assert len(usual.stdout.split()) > 6, usual.stderr  # the run merged
 
 
 def random_windows(rng: np.random.Generator, n: int, ws: int, top: int) -> np.ndarray:
@@ -180,11 +180,33 @@ def test_the_compiled_overlap_count_equals_the_pair_tables(seed):
         assert overlap.overlap_conflicts(a, b, offset) == conflicts
 
 
+@settings(max_examples=100, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_the_batched_overlap_count_equals_one_count_per_offset(seed):
+    """The guard's candidates of one pair in one call: the compiled loop, its twin and
+    ``clean_agreements`` without the kernel give ``clean_agreement`` at every offset."""
+    rng = np.random.default_rng(seed)
+    a, _ = random_map(rng)
+    b, _ = random_map(rng)
+    if rng.random() < 0.5:
+        b = LocalMap(a.grid[: b.grid.shape[0], : b.grid.shape[1]].copy(), b.origin)
+    offsets = rng.integers(-25, 25, (int(rng.integers(0, 12)), 2))
+    offsets[: len(offsets) // 3] = (a.origin[0] - b.origin[0], a.origin[1] - b.origin[1])
+    with kernel("clean_overlap", False), kernel("clean_overlaps", False):
+        expected = [overlap.clean_agreement(a, b, (int(r), int(c))) for r, c in offsets]
+        assert overlap.clean_agreements(a, b, offsets) == expected
+    corners = [np.array([-m.origin[0], -m.origin[1]], np.int64) for m in (a, b)]
+    args = (a.grid.view(np.uint8), b.grid.view(np.uint8), *corners, offsets, CONFLICTS, AGREES)
+    assert kernels.clean_overlaps_py(*args).tolist() == expected
+    with kernel("clean_overlaps", True):
+        assert overlap.clean_agreements(a, b, offsets) == expected
+
+
 def test_kernels_are_ready_for_every_call_a_run_makes(monkeypatch):
     """Loading a kernel warms every specialisation the engine calls (layouts, read-only
     tables, the rising bar), so no step of a run pays numba's cache read or a compile:
     a guarded coordinated run with random headings adds no signature."""
-    names = ("bfs_to_yellow", "packed", "pairs_reaching", "clean_overlap")
+    names = ("bfs_to_yellow", "packed", "pairs_reaching", "clean_overlap", "clean_overlaps")
     monkeypatch.setattr(kernels, "RUN_MIN", 0)
     monkeypatch.setattr(planning, "KERNEL_MIN", 0)
     for name in names:

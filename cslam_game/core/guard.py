@@ -31,10 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .family_rival import SpectraCache, contested, placements, size_class
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import correlation_shape, from_spectrum, shift_spectrum
-from .overlap import clean_agreement
+from .overlap import clean_agreement, clean_agreements
 from .translation_rank import best_per_translation as candidates
 
 #: refuse when another conflict-free translation agrees on this share of the candidate's cells
@@ -87,11 +88,13 @@ def choose(
     first = None
     need = max(min_overlap * ws * ws, 1)
     ranked = candidates(pairs)
-    for k in _unsettled(ranked, conflicting):
+    todo = _unsettled(ranked, conflicting)
+    counted = _counted(a, b, ranked, todo)
+    for k in todo:
         row = ranked[k].tolist()
         offset = (row[0] - row[2], row[1] - row[3])
         window_a, window_b = (row[0], row[1]), (row[2], row[3])
-        agree = clean_agreement(a, b, offset)
+        agree = counted[k] if counted is not None else clean_agreement(a, b, offset)
         if agree < 0 and conflicting is not None:
             conflicting.add(offset)
         reason = "conflict" if agree < 0 else "thin" if agree < need else "ambiguous"
@@ -190,6 +193,17 @@ def _unsettled(ranked: np.ndarray, conflicting: Offsets | set | None) -> list[in
     rows, cols = ranked[:, 0] - ranked[:, 2], ranked[:, 1] - ranked[:, 3]
     shifts = zip(rows.tolist(), cols.tolist())
     return [k for k, shift in enumerate(shifts) if shift not in conflicting]
+
+
+def _counted(a: LocalMap, b: LocalMap, ranked: np.ndarray, todo) -> dict[int, int] | None:
+    """The clean agreement of every candidate in ``todo``, by one compiled call once the
+    run loaded it (None: count each as the loop reaches it). Counting past the one
+    accepted costs less than a call each (those counts are dropped unread)."""
+    if not kernels.loaded("clean_overlaps") or len(todo) < 2:
+        return None
+    index = np.asarray(todo, np.intp)
+    offsets = ranked[index, 0:2] - ranked[index, 2:4]
+    return dict(zip(index.tolist(), clean_agreements(a, b, offsets)))
 
 
 def _first_refused(ranked: np.ndarray, first: tuple | None, k: int) -> tuple | None:

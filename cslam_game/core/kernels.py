@@ -57,6 +57,11 @@ def _warm(name: str, kernel) -> None:
         for a in (whole, part):
             for b in (whole, part):
                 kernel(a, b, CONFLICTS, AGREES)
+    elif name == "clean_overlaps":  # whole grids, corners and offsets as the guard passes them
+        from .merging import AGREES, CONFLICTS
+
+        grid, corner = np.zeros((2, 1), np.uint8), np.zeros(2, np.int64)
+        kernel(grid, grid, corner, corner, np.zeros((1, 2), np.int64), CONFLICTS, AGREES)
 
 
 def _jit(njit, kernel):
@@ -242,7 +247,7 @@ def _popcount(v):
 
 
 #: plain functions the kernels call (numba compiles them along: see ``compiled``)
-_HELPERS = ("_row_of_six", "_row_of_any", "_popcount")
+_HELPERS = ("_row_of_six", "_row_of_any", "_popcount", "_clean_overlap")
 
 
 #: the plain-Python twins (the references in tests; numpy warns of the popcount's
@@ -267,3 +272,25 @@ def _clean_overlap(a, b, conflicts, agrees):
 
 #: the plain-Python twin (the reference in tests)
 clean_overlap_py = _clean_overlap
+
+
+def _clean_overlaps(a, b, a_corner, b_corner, offsets, conflicts, agrees):
+    """``_clean_overlap`` of B laid on A at each frame offset (rows of ``offsets``); the
+    corners: each grid's top-left frame cell. One call for the guard's many candidates
+    of one pair (most conflict), instead of one each."""
+    out = np.zeros(len(offsets), np.int64)
+    (at, al), (bt, bl) = (a_corner[0], a_corner[1]), (b_corner[0], b_corner[1])
+    for k in range(len(offsets)):
+        dr, dc = offsets[k, 0], offsets[k, 1]
+        top, left = max(at, bt + dr), max(al, bl + dc)
+        bottom = min(at + a.shape[0], bt + b.shape[0] + dr)
+        right = min(al + a.shape[1], bl + b.shape[1] + dc)
+        if top < bottom and left < right:
+            sub_a = a[top - at : bottom - at, left - al : right - al]
+            sub_b = b[top - dr - bt : bottom - dr - bt, left - dc - bl : right - dc - bl]
+            out[k] = _clean_overlap(sub_a, sub_b, conflicts, agrees)
+    return out
+
+
+#: the plain-Python twin (the reference in tests)
+clean_overlaps_py = _clean_overlaps

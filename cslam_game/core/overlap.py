@@ -45,6 +45,20 @@ def agreeing_codes(a: LocalMap, b: LocalMap, offset: tuple[int, int]) -> np.ndar
     return np.bincount(sub_a[agree].astype(np.intp) - WALL)
 
 
+def clean_agreements(a: LocalMap, b: LocalMap, offsets: np.ndarray) -> list[int]:
+    """``clean_agreement`` at each frame offset (rows of ``offsets``): one compiled call
+    for all of them once the run loaded the kernel (the guard checks thousands of a
+    pair's candidates a step), else one count each."""
+    if not kernels.loaded("clean_overlaps") or len(offsets) == 0:
+        return [clean_agreement(a, b, (int(r), int(c))) for r, c in offsets.tolist()]
+    kernel = kernels.compiled("clean_overlaps")
+    corners = np.array([[-a.origin[0], -a.origin[1]], [-b.origin[0], -b.origin[1]]], np.int64)
+    return kernel(
+        a.grid.view(np.uint8), b.grid.view(np.uint8), corners[0], corners[1],
+        np.ascontiguousarray(offsets, np.int64), CONFLICTS, AGREES,
+    ).tolist()  # fmt: skip
+
+
 def conflict_cells(a: LocalMap, b: LocalMap, offset: tuple[int, int], limit: int):
     """(number of conflicting overlap cells, the first ``limit`` of them row-major in A's frame).
 

@@ -121,9 +121,11 @@ class Simulation:
         self._pair_matchers: dict[tuple[int, int], TurnMatcher] = {}
         self._setup_headings_and_radio()
         searches = () if config.strategy == "thesis" else ("bfs_to_yellow",)
+        guarded = ("clean_overlaps",) if config.merge_guard else ()
         kernels.expect_run(
-            free, len(self.robots), ("pairs_reaching", "packed", "clean_overlap", *searches)
-        )
+            free, len(self.robots),
+            ("pairs_reaching", "packed", "clean_overlap", *searches, *guarded),
+        )  # fmt: skip
         t0 = time.perf_counter()
         for robot in self.robots:
             self._sense(robot)
