@@ -1,12 +1,14 @@
 """Issue 13's speed targets, this checkout against the original code in the same run.
 
-    python benchmarks/bench_targets.py [--only NAME] [--baseline DIR] [--no-baseline]
+    python benchmarks/bench_targets.py [--only NAME] [--baseline DIR] [--no-baseline] [--repeat K]
 
 Each target runs in a subprocess with ``PYTHONPATH`` at the baseline checkout
 (commit f148e91) and at this one, one right after the other; CPU seconds (and peak
 RSS) are printed with their ratio and a verdict against the target. Runs that take
 too long at the baseline are capped in steps (``cap``) and compared per step.
-Asserts nothing (the machine is shared and noisy).
+With ``--repeat K`` each configuration runs K times, the two sides alternating, and
+the totals take each side's median CPU (the machine is shared: one run against one run
+can be off by 20 %). Asserts nothing.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import resource
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -67,6 +70,7 @@ def main() -> int:
     p.add_argument("--only", default="")
     p.add_argument("--baseline", default=BASELINE)
     p.add_argument("--no-baseline", action="store_true")
+    p.add_argument("--repeat", type=int, default=1, help="runs per side, alternating")
     p.add_argument("--worker", help=argparse.SUPPRESS)
     args = p.parse_args()
     if args.worker:
@@ -83,20 +87,27 @@ def main() -> int:
             sides = [("now", str(ROOT))] + (
                 [] if args.no_baseline else [("baseline", args.baseline)]
             )
-            for label, path in sides:
-                got = worker_result(path, __file__, spec)
-                if "error" in got:
-                    print(f"  {label} {spec}: error {got['error']}")
-                    continue
-                totals[label][0] += got["cpu"]
-                totals[label][1] += got["steps"]
-                print(
-                    f"  {label:8s} {json.dumps(spec)}: {got['steps']} steps"
-                    f"{'' if got['finished'] else ' (capped)'}, {got['merges']} merges, "
-                    f"{got['cpu']:.2f} s CPU (matching {got['match_s']:.2f} s wall), "
-                    f"peak RSS {got['rss']:.0f} MB",
-                    flush=True,
-                )
+            cpus: dict[str, list[float]] = {label: [] for label, _ in sides}
+            steps: dict[str, int] = {}
+            for _ in range(max(args.repeat, 1)):
+                for label, path in sides:
+                    got = worker_result(path, __file__, spec)
+                    if "error" in got:
+                        print(f"  {label} {spec}: error {got['error']}")
+                        continue
+                    cpus[label].append(got["cpu"])
+                    steps[label] = got["steps"]
+                    print(
+                        f"  {label:8s} {json.dumps(spec)}: {got['steps']} steps"
+                        f"{'' if got['finished'] else ' (capped)'}, {got['merges']} merges, "
+                        f"{got['cpu']:.2f} s CPU (matching {got['match_s']:.2f} s wall), "
+                        f"peak RSS {got['rss']:.0f} MB",
+                        flush=True,
+                    )
+            for label, runs in cpus.items():
+                if runs:
+                    totals[label][0] += statistics.median(runs)
+                    totals[label][1] += steps[label]
         now_s, now_steps = totals["now"]
         base_s, base_steps = totals["baseline"]
         per_step = 1e3 * now_s / max(now_steps, 1)
@@ -113,6 +124,8 @@ def main() -> int:
             line += f"; target <= {run_s} s a run: {'meets' if now_s <= run_s else 'MISSES'}"
         elif run_s is not None:
             line += f" (capped at {cap} steps: the {run_s} s target is for the whole run)"
+        if args.repeat > 1:
+            line += f" (medians of {args.repeat} alternating runs a configuration)"
         print(line, flush=True)
     return 0
 
