@@ -67,10 +67,10 @@ def worker(spec: dict) -> dict:
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--only", default="")
-    p.add_argument("--baseline", default=BASELINE)
-    p.add_argument("--no-baseline", action="store_true")
-    p.add_argument("--repeat", type=int, default=1, help="runs per side, alternating")
+    p.add_argument("--only", default="", help="only the targets whose name holds this")
+    p.add_argument("--baseline", default=BASELINE, help="the checkout to compare against")
+    p.add_argument("--no-baseline", action="store_true", help="run this checkout only")
+    p.add_argument("--repeat", type=int, default=1, help="runs per side, alternating (medians)")
     p.add_argument("--worker", help=argparse.SUPPRESS)
     args = p.parse_args()
     if args.worker:
