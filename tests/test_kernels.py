@@ -74,7 +74,8 @@ def test_runs_without_numba_fall_back_to_plain_python():
         "r = simulate(SimConfig(map='map2', robots=6, strategy='coordinated', seed=3,"
         " merge_guard=True, ap=60));"
         "print(*(kernels.loaded(k) for k in ('bfs_to_yellow', 'pairs_reaching', 'packed',"
-        " 'clean_overlap', 'clean_overlaps')), r.steps, [(m.step, m.offset) for m in r.merges])"
+        " 'clean_overlap', 'clean_overlaps')), r.steps, [(m.step, m.offset) for m in r.merges],"
+        " [(x.step, x.offset, x.reason, x.conflicts) for x in r.refusals])"
     )
     env = dict(os.environ, CSLAM_NO_NUMBA="1")
     plain = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)

@@ -88,13 +88,10 @@ def choose(
     first = None
     need = max(min_overlap * ws * ws, 1)
     ranked = candidates(pairs)
-    todo = _unsettled(ranked, conflicting)
-    counted = _counted(a, b, ranked, todo)
-    for k in todo:
+    for k, agree in _counted(a, b, ranked, _unsettled(ranked, conflicting)):
         row = ranked[k].tolist()
         offset = (row[0] - row[2], row[1] - row[3])
         window_a, window_b = (row[0], row[1]), (row[2], row[3])
-        agree = counted[k] if counted is not None else clean_agreement(a, b, offset)
         if agree < 0 and conflicting is not None:
             conflicting.add(offset)
         reason = "conflict" if agree < 0 else "thin" if agree < need else "ambiguous"
@@ -195,15 +192,27 @@ def _unsettled(ranked: np.ndarray, conflicting: Offsets | set | None) -> list[in
     return [k for k, shift in enumerate(shifts) if shift not in conflicting]
 
 
-def _counted(a: LocalMap, b: LocalMap, ranked: np.ndarray, todo) -> dict[int, int] | None:
-    """The clean agreement of every candidate in ``todo``, by one compiled call once the
-    run loaded it (None: count each as the loop reaches it). Counting past the one
-    accepted costs less than a call each (those counts are dropped unread)."""
-    if not kernels.loaded("clean_overlaps") or len(todo) < 2:
-        return None
+#: candidates counted by the first compiled call (``_counted``); each next call counts twice
+#: as many: most verdicts refuse every candidate, and an accepted one wastes less than half
+FIRST_COUNT = 16
+
+
+def _counted(a: LocalMap, b: LocalMap, ranked: np.ndarray, todo):
+    """(index, clean agreement) of the candidates in ``todo``, in order, counted as the
+    caller asks for them: once the run loaded the compiled count, in doubling chunks, one
+    call a chunk (a Python call per candidate cost more); else one at a time."""
+    if not kernels.loaded("clean_overlaps"):
+        for k in todo:
+            row = ranked[k].tolist()
+            yield k, clean_agreement(a, b, (row[0] - row[2], row[1] - row[3]))
+        return
     index = np.asarray(todo, np.intp)
-    offsets = ranked[index, 0:2] - ranked[index, 2:4]
-    return dict(zip(index.tolist(), clean_agreements(a, b, offsets)))
+    start, size = 0, FIRST_COUNT
+    while start < len(index):
+        chunk = index[start : start + size]
+        offsets = ranked[chunk, 0:2] - ranked[chunk, 2:4]
+        yield from zip(chunk.tolist(), clean_agreements(a, b, offsets))
+        start, size = start + size, 2 * size
 
 
 def _first_refused(ranked: np.ndarray, first: tuple | None, k: int) -> tuple | None:
