@@ -84,6 +84,22 @@ def test_unsettled_candidates_follow_the_known_conflicts(offsets):
         assert guard._unsettled(rows.copy(), known) == plain  # another list: computed
 
 
+SMALL_OFFSETS = st.tuples(st.integers(-9, 9), st.integers(-9, 9))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.lists(SMALL_OFFSETS, max_size=8), max_size=8))
+def test_known_offsets_merged_batch_after_batch_hold_each_offset_once(batches):
+    """Offsets added between reads (some again) are merged into the sorted keys: the set
+    reads as the plain set of everything added, each offset once."""
+    known, plain = guard.Offsets(), set()
+    for batch in batches:
+        for offset in batch:
+            known.add(offset)
+            plain.add(offset)
+        assert len(known) == len(plain) and list(known) == sorted(plain)
+
+
 def test_known_offsets_cost_about_eight_bytes_each():
     """A swarm's pairs know millions of conflicting offsets: 200,000 of them held (and
     tested) in well under the ~26 MB a Python set of tuples takes."""

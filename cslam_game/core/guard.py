@@ -170,9 +170,15 @@ class Offsets:
         return at < len(self._keys) and int(self._keys[at]) == key
 
     def _flush(self) -> None:
+        """Merge the keys added since into the sorted ones: a few new keys a step go in
+        by ``searchsorted`` (O(n); re-sorting the union cost 80 ms at 200,000 keys)."""
         if self._new:
-            new = np.fromiter(self._new, np.int64, len(self._new))
-            self._keys = np.union1d(self._keys, new)  # sorted, each key once
+            new = np.sort(np.fromiter(self._new, np.int64, len(self._new)))
+            keys = self._keys
+            if len(keys):
+                at = np.minimum(np.searchsorted(keys, new), len(keys) - 1)
+                new = new[keys[at] != new]  # each key once
+            self._keys = np.insert(keys, np.searchsorted(keys, new), new)
             self._new = set()
 
 
