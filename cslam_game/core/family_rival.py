@@ -23,7 +23,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from .local_map import WALL, LocalMap, free_mask
-from .matching import fft_size
+from .matching import correlation_shape
 from .overlap import clean_agreement, overlap_conflicts
 
 #: bytes of transforms a ``SpectraCache`` keeps (beyond it, transforms are made and let go)
@@ -104,7 +104,7 @@ def placements(
     exactly, on the overlap's cells (``overlap.clean_agreement``).
     """
     if sa is None or sb is None:
-        shape = (fft_size(a.shape[0] + b.shape[0] - 1), fft_size(a.shape[1] + b.shape[1] - 1))
+        shape = correlation_shape(a.shape, b.shape)
         sa, sb = Spectra(a, shape), Spectra(b, shape)
     clash, bound = shift_bounds(sa, sb)
     open_ = clash == 0

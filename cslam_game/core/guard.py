@@ -266,7 +266,7 @@ def overlap_evidence(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarr
     """
     codes = np.intersect1d(np.unique(a[a >= WALL]), np.unique(b[b >= WALL]))
     shape = correlation_shape(a.shape, b.shape)
-    walls = shift_spectrum([(a == c, b == c) for c in codes if c == WALL], shape)
+    walls = shift_spectrum([(a == WALL, b == WALL)] if WALL in codes else [], shape)
     landmarks = shift_spectrum([(a == c, b == c) for c in codes if c >= 0], shape)
     free_a, free_b = (a == YELLOW) | (a >= 0), (b == YELLOW) | (b >= 0)
     clash = shift_spectrum([(a == WALL, free_b), (free_a, b == WALL), (a >= 0, b >= 0)], shape)
