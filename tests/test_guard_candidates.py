@@ -199,6 +199,33 @@ def test_the_verdict_is_the_plain_loops_verdict(seed):
         assert (got.offset, got.agree, got.refused, got.first_refused) == expected
 
 
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.booleans())
+def test_a_later_candidate_waiting_for_confirmation_is_not_weighed_against_the_family(seed, waits):
+    """The family test stubbed to contest everything: the verdict equals the plain loops'
+    except where the family is asked, at most once (once a candidate passes its pair's own
+    tests no later one can: it rivals them), and never for a candidate after the first
+    that ``waits`` says is waiting (it cannot merge this step either way)."""
+    rng = np.random.default_rng(seed)
+    a, b = related_maps(rng)
+    ws, need = int(rng.integers(2, 4)), int(rng.integers(1, 4))
+    wa, wb = candidate_windows(a.grid, ws, need), candidate_windows(b.grid, ws, need)
+    pairs = pairs_reaching(a, b, wa, wb, need)
+    offset, agree, k, first = choose_by_loops(a, b, ws, pairs, 1.0, None)
+    asked = []
+    with mock.patch.object(guard, "contested", lambda *args: asked.append(args[2]) or True):
+        got = guard.choose(a, b, ws, pairs, 1.0, others=lambda: [], waits=lambda o: waits)
+    if offset is not None and k > 0 and waits:
+        assert (got.offset, got.agree, got.refused, got.first_refused) == (offset, agree, k, first)
+        assert got.waiting and asked == []
+    else:
+        assert asked == ([] if offset is None else [offset])
+        assert got.offset is None and not got.waiting
+        assert got.refused == (len(naive_best_per_translation(pairs)) if len(pairs) else 0)
+        if offset is not None and k > 0:  # the best candidate's refusal, as if accepted
+            assert got.first_refused == first
+
+
 def grow(rng: np.random.Generator, local: LocalMap, cells: int) -> None:
     """Gain knowledge as sensing does: unknown becomes wall or yellow, yellow a landmark,
     sometimes beyond the extent (the map grows)."""

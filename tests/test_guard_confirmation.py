@@ -112,6 +112,47 @@ def test_placements_of_groups_that_changed_are_forgotten():
     assert [(key, step) for key, step, _ in waiting(book.log, 3, other[:2])] == [(other, 7)]
 
 
+def test_waits_answers_what_confirmed_would_and_records_nothing():
+    book = Confirmations()
+    assert not book.waits(KEY, 7, agreeing(walls=40), weights)  # never accepted: not waiting
+    assert book.first == {} and book.log == []
+    book.confirmed(KEY, 7, agreeing(walls=40), weights)
+    need = math.ceil(EVIDENCE_BITS)  # walls weigh 1 bit each
+    assert book.waits(KEY, 8, agreeing(walls=40 + need - 1), weights)
+    assert not book.waits(KEY, 8, agreeing(walls=40 + need), weights)  # it would merge
+    assert len(book.log) == 1 and book.first[KEY][0] == 7
+
+
+def test_skipping_the_family_for_waiting_placements_leaves_whole_runs_as_they_were(monkeypatch):
+    """Guarded runs where later candidates wait for confirmation: the same steps, merges,
+    refusals, counters and maps as runs that weigh every one against the other maps."""
+    from cslam_game.core import guard_proposal
+
+    configs = [
+        SimConfig(map="maze61", robots=16, strategy="coordinated", merge_guard=True, seed=0),
+        SimConfig(map="map2", robots=6, strategy="coordinated", merge_guard=True, ws=3, seed=1),
+    ]
+    accepted = guard_proposal.GuardProposer._accepted
+    waited = Counter()
+
+    def counting(self, ga, gb, b_map, turn, verdict):
+        waited[id(self.sim)] += verdict.waiting
+        return accepted(self, ga, gb, b_map, turn, verdict)
+
+    monkeypatch.setattr(guard_proposal.GuardProposer, "_accepted", counting)
+    for config in configs:
+        runs = []
+        for skip in (True, False):
+            sim = Simulation(config)
+            if not skip:
+                sim.proposer._waits = lambda *args: None
+            result = sim.run()
+            maps = [(g.members, g.map.origin, g.map.grid.tobytes()) for g in sim.groups]
+            runs.append((result.to_dict() | {"elapsed_s": 0, "match_s": 0}, maps, sim.refusals))
+            assert (waited[id(sim)] > 0) == skip  # the shortcut was taken, and only there
+        assert runs[0] == runs[1]
+
+
 def test_confirmed_merges_on_a_perfect_maze_with_forty_robots_are_all_right():
     """The run where the pair-only guard merges wrongly (``test_guard_family_rival``):
     waiting for confirmation alone (no rivals from other maps) merges only right."""

@@ -328,3 +328,19 @@ def test_a_third_map_far_below_the_floor_is_not_transformed_again(monkeypatch):
     cache.new_pass()
     assert not contested(a, b, (0, 4), [c], floor, cache)
     assert len(made) == 2  # both pairs ruled out by their kept bounds
+
+
+def test_a_pairs_kept_bound_rules_out_its_mirror_too(monkeypatch):
+    """B on C agrees and conflicts where C on B does at the opposite shift: once one
+    order is known far below the floor, the other costs no transform either."""
+    b = explored(HOOKS, RIGHT, (1, 5))
+    c = explored(HOOKS, [(1, 1), (2, 1), (3, 1)], (1, 1))
+    assert guard._clean(c, b).max() == guard._clean(b, c).max()
+    floor = 1 + guard._clean(c, b).max()
+    cells = [int(np.count_nonzero(m.grid >= WALL)) for m in (b, c)]
+    made, bounds = [], family_rival.BestBounds()
+    bounds.evidence(
+        c, b, cells[1], cells[0], floor, lambda: made.append(1) or placements(c, b, floor)
+    )
+    assert bounds.evidence(b, c, *cells, floor, lambda: made.append(1) or ([], 0)) is None
+    assert made == [1]

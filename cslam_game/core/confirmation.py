@@ -94,10 +94,23 @@ class Confirmations:
         """Is this acceptance a confirmation: a later step whose newly agreeing cells
         weigh at least ``EVIDENCE_BITS`` (``weights``: bits per code, asked only then)?
         The first one is recorded."""
-        seen = self.first.get(key)
-        if seen is None:
-            seen = self.first[key] = (step, agreeing)
+        if key not in self.first:
+            self.first[key] = (step, agreeing)
             self.log.append((step, key, agreeing))
+        return self.ready(key, step, agreeing, weights)
+
+    def waits(
+        self, key: Key, step: int, agreeing: np.ndarray, weights: Callable[[], np.ndarray]
+    ) -> bool:
+        """Was the placement accepted before, and is this acceptance no confirmation yet?
+        Then ``confirmed`` would answer False and record nothing."""
+        return key in self.first and not self.ready(key, step, agreeing, weights)
+
+    def ready(
+        self, key: Key, step: int, agreeing: np.ndarray, weights: Callable[[], np.ndarray]
+    ) -> bool:
+        """``confirmed``'s answer for a recorded placement (nothing is recorded)."""
+        seen = self.first[key]
         if step <= seen[0] or agreeing.sum() <= seen[1].sum():
             return False
         return fresh_bits(agreeing, seen[1], weights()) >= EVIDENCE_BITS

@@ -18,6 +18,7 @@ rival) and with how self-similar the world is (measured on the maps, not assumed
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -48,13 +49,13 @@ def contested(
     family, twice its largest map, made every small map pay for the largest; the values
     are the same at any size that holds the pair.)
     """
+    spectra = SpectraCache() if spectra is None else spectra
     others, informed = list(others), {}
     for m in (a, b, *others):
-        informed[id(m)] = np.count_nonzero(m.grid >= WALL)
+        informed[id(m)] = spectra.informed(m)
     family = [c for c in others if informed[id(c)] >= floor]
     if not family:  # no C can agree on that many cells with anything
         return False
-    spectra = SpectraCache() if spectra is None else spectra
     rows, cols = max(a.shape[0], b.shape[0]), max(a.shape[1], b.shape[1])
     for c in family:
         shape = size_class(c.shape[0] + rows - 1), size_class(c.shape[1] + cols - 1)
@@ -181,6 +182,8 @@ class SpectraCache:
         self._kept: dict[tuple, Spectra] = {}
         self._used: set[tuple] = set()
         self._bytes = 0
+        #: informative cells per (uid, version): every candidate of a pass counts the family
+        self._informed: dict[tuple[int, int], int] = {}
         #: kept across passes: what each pair's evidence allowed (see ``BestBounds``)
         self.bounds = BestBounds()
 
@@ -188,6 +191,15 @@ class SpectraCache:
         self._kept = {key: got for key, got in self._kept.items() if key in self._used}
         self._bytes = sum(got.nbytes for got in self._kept.values())
         self._used = set()
+        self._informed = {}
+
+    def informed(self, local: LocalMap) -> int:
+        """The map's informative cells (walls and landmarks)."""
+        key = (local.uid, local.version)
+        got = self._informed.get(key)
+        if got is None:
+            got = self._informed[key] = int(np.count_nonzero(local.grid >= WALL))
+        return got
 
     def get(self, local: LocalMap, shape: tuple[int, int]) -> Spectra:
         key = (local.uid, local.version, shape)
@@ -212,7 +224,9 @@ class BestBounds:
     most one agreeing cell per cell either map newly knows. So a pair's best then, plus
     the informative cells both maps gained since, bounds its best now (a shift without
     overlap then started from 0). What is kept is itself a bound (``placements``
-    counts only the shifts that could reach the floor), which serves the same.
+    counts only the shifts that could reach the floor), which serves the same. It
+    serves the mirrored pair too: X on Y at a shift agrees and conflicts where Y on X
+    does at the opposite shift, so both have the same best.
     """
 
     def __init__(self):
@@ -224,12 +238,23 @@ class BestBounds:
         """The placements ``make()`` finds (``placements``: offsets and a bound on the
         best, which is recorded), or None when the kept bound shows no shift can reach
         ``floor``; ``x_cells``/``y_cells``: informative cells now."""
-        seen = self._seen.get((x.uid, y.uid))
-        if seen is not None and seen[0] + (x_cells - seen[1]) + (y_cells - seen[2]) < floor:
+        if self.bound(x, y, x_cells, y_cells) < floor:
             return None
         found, best = make()
         self._seen[(x.uid, y.uid)] = (max(best, 0), x_cells, y_cells)
         return found
+
+    def bound(self, x: LocalMap, y: LocalMap, x_cells: int, y_cells: int) -> float:
+        """The kept bound on Y's best conflict-free agreement on X, from the pair or its
+        mirror, grown by the cells gained since (infinite when neither was seen)."""
+        best = math.inf
+        seen = self._seen.get((x.uid, y.uid))
+        if seen is not None:
+            best = seen[0] + (x_cells - seen[1]) + (y_cells - seen[2])
+        seen = self._seen.get((y.uid, x.uid))
+        if seen is not None:
+            best = min(best, seen[0] + (y_cells - seen[1]) + (x_cells - seen[2]))
+        return best
 
     def keep_only(self, uids: set[int]) -> None:
         """Forget pairs with a map that is gone (merged, replaced, or a turned copy)."""

@@ -54,6 +54,9 @@ class Verdict:
     #: the best candidate (the thesis's choice) when it was refused: (offset, agreeing cells
     #: of its window pair, window A, window B, reason)
     first_refused: tuple | None = None
+    #: accepted within its pair, the other live maps not asked: ``choose``'s ``waits``
+    #: said the placement cannot merge this step whatever they say (it waits)
+    waiting: bool = False
 
 
 def choose(
@@ -66,6 +69,7 @@ def choose(
     conflicting: Offsets | set | None = None,
     others: Callable[[], Iterable[LocalMap]] | None = None,
     spectra: SpectraCache | None = None,
+    waits: Callable[[tuple[int, int]], bool] | None = None,
 ) -> Verdict:
     """Pick the first candidate translation that passes the guard.
 
@@ -80,7 +84,11 @@ def choose(
     ``others``: the other live maps, in every turn that is searched (asked only when a
     candidate passes everything else): a contradicting placement through one of them
     that agrees nearly as much makes the candidate ambiguous too; ``spectra``: their
-    transforms kept for the pass (``family_rival.SpectraCache``).
+    transforms kept for the pass (``family_rival.SpectraCache``). ``waits(offset)``: is
+    that placement waiting for a confirmation it cannot get this step? For a candidate
+    after the first, the family's answer then changes nothing (refused, no later
+    candidate can pass: it would be rivalled by this one; accepted, it waits), so it is
+    not asked (``Verdict.waiting``); the first candidate's refusal is counted, so it is.
     """
     if len(pairs) == 0:
         return Verdict(None)
@@ -100,10 +108,12 @@ def choose(
             if not (
                 _rivalled(a, b, offset, floor, spectra)
                 or (rivals is not None and rivals() >= floor)
-                or (others is not None and contested(a, b, offset, others(), floor, spectra))
-            ):  # no other translation, turn or placement through another map comes close
-                first = _first_refused(ranked, first, k)
-                return Verdict(offset, row[4], window_a, window_b, k, first)
+            ):  # no other translation or turn comes close: the pair's one placement
+                refused = _first_refused(ranked, first, k)
+                if k > 0 and waits is not None and waits(offset):
+                    return Verdict(offset, row[4], window_a, window_b, k, refused, waiting=True)
+                if others is None or not contested(a, b, offset, others(), floor, spectra):
+                    return Verdict(offset, row[4], window_a, window_b, k, refused)
         if k == 0:
             first = (offset, row[4], window_a, window_b, reason)
     return Verdict(None, refused=len(ranked), first_refused=_first_refused(ranked, first, 1))

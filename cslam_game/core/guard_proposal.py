@@ -70,7 +70,7 @@ class GuardProposer:
         verdict = choose(
             ga.map, b_map, sim.config.ws, self._candidates(ga, gb, b_map, turn),
             sim.config.guard_overlap, self._rivals(ga.map, gb.map, turn), self._known(key),
-            others=others, spectra=self.spectra,
+            others=others, spectra=self.spectra, waits=self._waits(ga, gb, b_map, turn),
         )  # fmt: skip
         self.verdicts[key] = (stamp, self.family_epoch if asked else None, verdict)
         return self._accepted(ga, gb, b_map, turn, verdict)
@@ -106,20 +106,36 @@ class GuardProposer:
             offset, agree, window_a, window_b, reason = verdict.first_refused
             sim.refused_merges += reason == "conflict"
             sim.record_refusal(ga, gb, b_map, offset, agree, window_a, window_b, turn, reason)
-        if verdict.offset is None or not self.confirmed(ga, gb, b_map, turn, verdict.offset):
+        if verdict.offset is None or verdict.waiting:
+            return None
+        if not self.confirmed(ga, gb, b_map, turn, verdict.offset):
             return None
         return verdict.offset, verdict.agree, verdict.window_a, verdict.window_b
 
     def confirmed(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, offset) -> bool:
         """Has the placement been confirmed by observations made since the guard first
         accepted it (``core/confirmation.py``)?"""
+        return self.confirmations.confirmed(*self._evidence(ga, gb, b_map, turn, offset))
+
+    def _waits(self, ga: Group, gb: Group, b_map: LocalMap, turn: int):
+        """``choose``'s ``waits``: was the placement accepted before, and do the
+        observations since still not confirm it?"""
+
+        def waits(offset) -> bool:
+            return self.confirmations.waits(*self._evidence(ga, gb, b_map, turn, offset))
+
+        return waits
+
+    def _evidence(self, ga: Group, gb: Group, b_map: LocalMap, turn: int, offset):
+        """What ``Confirmations`` weighs for a placement: (key, step, agreeing cells per
+        code, the bits a chance agreement on each code is worth in these two maps)."""
         key = (tuple(ga.members), tuple(gb.members), turn, offset)
         agreeing = agreeing_codes(ga.map, b_map, offset)
 
-        def weights():  # what a chance agreement on each code is worth in these two maps
+        def weights():
             return surprisal(self._counts(ga.map), self._counts(b_map))
 
-        return self.confirmations.confirmed(key, self.sim.step_count, agreeing, weights)
+        return key, self.sim.step_count, agreeing, weights
 
     def _counts(self, local: LocalMap) -> np.ndarray:
         """``value_counts`` of a map, kept while it does not change."""
