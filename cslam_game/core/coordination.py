@@ -23,7 +23,7 @@ import numpy as np
 
 from .directions import Heading
 from .local_map import LocalMap
-from .planning import HEADINGS, yellow_distances
+from .planning import HEADINGS, yellow_table
 
 #: utility lost per step of travel
 COST_PER_STEP = 0.05
@@ -40,16 +40,13 @@ def assign_targets(
     local: LocalMap, positions: list[tuple[int, int]], previous: list[Target | None]
 ) -> list[Plan]:
     """Per robot (in the given order): its move and target yellow field, or (None, None)."""
-    searches = yellow_distances(local, positions)
-    targets = sorted(set().union(*searches))
+    table = yellow_table(local, positions)
+    keep = np.flatnonzero((table.lengths > 0).any(axis=0))  # the fields some robot reaches
+    cells, moves = table.cells[keep], table.moves[:, keep]
+    value = _initial_values(table.lengths[:, keep], cells, previous)
     plan: list[Plan] = [(None, None)] * len(positions)
-    if not targets:
-        return plan
-    column = {t: k for k, t in enumerate(targets)}
-    value = _initial_values(searches, previous, column)
-    cells = np.array(targets)
-    utility = np.ones(len(targets))
-    claimed = np.zeros(len(targets), dtype=bool)
+    utility = np.ones(len(cells))
+    claimed = np.zeros(len(cells), dtype=bool)
     for _ in positions:
         score = utility[None, :] + value
         open_for = np.where((~claimed) & np.isfinite(value), score, -np.inf)
@@ -58,8 +55,7 @@ def assign_targets(
         if not np.isfinite(score).any():
             break
         robot, k = np.unravel_index(int(np.argmax(score)), score.shape)
-        target = targets[k]
-        plan[robot] = (HEADINGS[searches[robot][target][1]], target)
+        plan[robot] = (HEADINGS[moves[robot, k]], (int(cells[k, 0]), int(cells[k, 1])))
         value[robot] = -np.inf
         claimed[k] = True
         near = np.abs(cells - cells[k]).sum(axis=1)
@@ -67,13 +63,12 @@ def assign_targets(
     return plan
 
 
-def _initial_values(searches, previous, column) -> np.ndarray:
+def _initial_values(lengths: np.ndarray, cells: np.ndarray, previous) -> np.ndarray:
     """-cost of each robot reaching each field (-inf: unreachable), plus the hysteresis bonus."""
-    value = np.full((len(searches), len(column)), -np.inf)
-    for robot, found in enumerate(searches):
-        for target, (d, _) in found.items():
-            value[robot, column[target]] = -COST_PER_STEP * d
-        k = column.get(previous[robot]) if previous[robot] is not None else None
+    value = np.where(lengths > 0, -COST_PER_STEP * lengths, -np.inf)
+    column = {cell: k for k, cell in enumerate(map(tuple, cells.tolist()))}
+    for robot, target in enumerate(previous):
+        k = None if target is None else column.get(tuple(target))
         if k is not None and np.isfinite(value[robot, k]):
             value[robot, k] += HYSTERESIS
     return value

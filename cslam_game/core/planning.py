@@ -172,6 +172,33 @@ def yellow_distances(
 KERNEL_MIN = 50_000
 
 
+@dataclass(frozen=True)
+class YellowTable:
+    """Every robot's search to every yellow field as arrays (a swarm's group has hundreds
+    of each): ``cells`` (n, 2) in frame coordinates, row-major; per robot and cell the
+    path length (0: not reached) and the first move."""
+
+    cells: np.ndarray
+    lengths: np.ndarray
+    moves: np.ndarray
+
+
+def yellow_table(local: LocalMap, positions: list[tuple[int, int]]) -> YellowTable:
+    """``search_yellow`` as a ``YellowTable``."""
+    if _compiled_search(local, positions):
+        return _searched(local, positions)
+    found = search_yellow_py(local, positions)
+    rows, cols = np.divmod(np.flatnonzero(local.grid == YELLOW), local.grid.shape[1])
+    cells = np.column_stack((rows - local.origin[0], cols - local.origin[1]))
+    column = {cell: k for k, cell in enumerate(map(tuple, cells.tolist()))}
+    lengths = np.zeros((len(positions), len(cells)), np.int32)
+    moves = np.zeros((len(positions), len(cells)), np.int8)
+    for who, fields in enumerate(found):
+        for cell, (d, m) in fields.items():
+            lengths[who, column[cell]], moves[who, column[cell]] = d, m
+    return YellowTable(cells, lengths, moves)
+
+
 def search_yellow(
     local: LocalMap, positions: list[tuple[int, int]]
 ) -> list[dict[tuple[int, int], tuple[int, int]]]:
@@ -182,11 +209,25 @@ def search_yellow(
     the search is large (``KERNEL_MIN``) or the kernel already loaded, else the
     plain-Python one (``search_yellow_py``); the tests check them equal.
     """
+    if not _compiled_search(local, positions):
+        return search_yellow_py(local, positions)
+    table = _searched(local, positions)
+    cells = list(map(tuple, table.cells.tolist()))
+    found = []
+    for length, move in zip(table.lengths.tolist(), table.moves.tolist()):
+        found.append({cell: (d, m) for cell, d, m in zip(cells, length, move) if d > 0})
+    return found
+
+
+def _compiled_search(local: LocalMap, positions) -> bool:
+    """Does this search take the compiled kernel (``search_yellow``)?"""
     if local.grid.size * len(positions) < KERNEL_MIN and not kernels.loaded("bfs_to_yellow"):
-        return search_yellow_py(local, positions)
-    bfs = kernels.compiled("bfs_to_yellow")
-    if bfs is None:
-        return search_yellow_py(local, positions)
+        return False
+    return kernels.compiled("bfs_to_yellow") is not None
+
+
+def _searched(local: LocalMap, positions) -> YellowTable:
+    """The compiled search's table."""
     _, width, blocked = local.padded_flat()
     o_r, o_c = local.origin
     h, w = local.grid.shape
@@ -197,14 +238,11 @@ def search_yellow(
     )  # fmt: skip
     rows, cols = np.divmod(np.flatnonzero(local.grid == YELLOW), w)
     yellow = (rows + 1) * width + cols + 1
-    lengths, moves = bfs(
+    lengths, moves = kernels.compiled("bfs_to_yellow")(
         np.frombuffer(blocked, dtype=np.uint8), width, starts, yellow.astype(np.int64)
     )
-    cells = list(zip((rows - o_r).tolist(), (cols - o_c).tolist()))
-    found = []
-    for length, move in zip(lengths.tolist(), moves.tolist()):
-        found.append({cell: (d, m) for cell, d, m in zip(cells, length, move) if d > 0})
-    return found
+    np.maximum(lengths, 0, out=lengths)  # (-1: not reached)
+    return YellowTable(np.column_stack((rows - o_r, cols - o_c)), lengths, moves)
 
 
 def search_yellow_py(
