@@ -91,13 +91,23 @@ SMALL_OFFSETS = st.tuples(st.integers(-9, 9), st.integers(-9, 9))
 @given(st.lists(st.lists(SMALL_OFFSETS, max_size=8), max_size=8))
 def test_known_offsets_merged_batch_after_batch_hold_each_offset_once(batches):
     """Offsets added between reads (some again) are merged into the sorted keys: the set
-    reads as the plain set of everything added, each offset once."""
-    known, plain = guard.Offsets(), set()
-    for batch in batches:
-        for offset in batch:
-            known.add(offset)
-            plain.add(offset)
-        assert len(known) == len(plain) and list(known) == sorted(plain)
+    reads as the plain set of everything added, each offset once; merged in plain
+    Python (small sets) or by numpy (``SMALL_SET`` 0: every merge)."""
+    old = guard.SMALL_SET
+    try:
+        for small in (old, 0):
+            guard.SMALL_SET = small
+            known, plain = guard.Offsets(), set()
+            for batch in batches:
+                for offset in batch:
+                    known.add(offset)
+                    plain.add(offset)
+                assert len(known) == len(plain) and list(known) == sorted(plain)
+                probe = np.array(batch + [(9, 9)], np.intp).reshape(-1, 2)
+                held = known.holds(probe[:, 0], probe[:, 1]).tolist()
+                assert held == [tuple(o) in plain for o in probe.tolist()]
+    finally:
+        guard.SMALL_SET = old
 
 
 def test_known_offsets_cost_about_eight_bytes_each():

@@ -182,14 +182,23 @@ class Offsets:
     def _flush(self) -> None:
         """Merge the keys added since into the sorted ones: a few new keys a step go in
         by ``searchsorted`` (O(n); re-sorting the union cost 80 ms at 200,000 keys)."""
-        if self._new:
+        if not self._new:
+            return
+        keys = self._keys
+        if len(keys) + len(self._new) <= SMALL_SET:  # most pairs know a few: no numpy calls
+            self._keys = np.array(sorted(self._new.union(keys.tolist())), np.int64)
+        else:
             new = np.sort(np.fromiter(self._new, np.int64, len(self._new)))
-            keys = self._keys
             if len(keys):
                 at = np.minimum(np.searchsorted(keys, new), len(keys) - 1)
                 new = new[keys[at] != new]  # each key once
             self._keys = np.insert(keys, np.searchsorted(keys, new), new)
-            self._new = set()
+        self._new = set()
+
+
+#: up to this many offsets a set is merged in plain Python (the median pair of a guarded
+#: swarm knows one; numpy's sort, search and insert cost ~8 calls whatever the size)
+SMALL_SET = 64
 
 
 def _key(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
