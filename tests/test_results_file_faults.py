@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from cslam_game import files
 from cslam_game.experiments import store as store_module
 from cslam_game.experiments.store import (
     COLUMNS,
@@ -146,7 +147,7 @@ def test_disk_full_is_one_line_and_the_file_resumes_exactly(tmp_path, capsys, mo
     header_and_two = b"".join(line + b"\n" for line in whole.split(b"\n")[:3])
     (out / "results.csv").unlink()
     # room for the header, two rows and half of the third
-    monkeypatch.setattr(store_module, "_write", FullDisk(len(header_and_two) + 40))
+    monkeypatch.setattr(files, "_write", FullDisk(len(header_and_two) + 40))
     code, outtext, err = run_cli(capsys, *sweep(out))
     assert code == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert "no space left on device" in err and "its 2 finished runs are kept" in err
@@ -169,7 +170,7 @@ def without_timing_bytes(data):
 
 
 def test_disk_full_while_writing_the_header_leaves_no_file_behind(tmp_path, monkeypatch):
-    monkeypatch.setattr(store_module, "_write", FullDisk(10))
+    monkeypatch.setattr(files, "_write", FullDisk(10))
     path = tmp_path / "results.csv"
     with pytest.raises(store_module.CslamError, match="no space left"):
         ResultStore(path).open()
@@ -302,7 +303,7 @@ def test_a_full_disk_while_repairing_leaves_the_file_as_it_was(finished, capsys,
     lines = lines_of(results)
     results.write_bytes(b"\n".join([*lines[:-1], lines[1], b""]))  # a repeat: a rewrite
     before = results.read_bytes()
-    monkeypatch.setattr(store_module, "_write", FullDisk(100))
+    monkeypatch.setattr(files, "_write", FullDisk(100))
     code, _, err = run_cli(capsys, *sweep(finished, "--resume"))
     assert code == 2 and err.count("\n") == 1 and "no space left on device" in err
     assert results.read_bytes() == before  # old file whole; no temporary left behind

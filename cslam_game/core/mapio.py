@@ -12,6 +12,7 @@ import stat
 from pathlib import Path
 
 from ..errors import CslamError, MapError
+from ..files import replace_file
 from . import maptext, movingai
 from .mapfind import is_regular, problem_of, resolve_map, shown
 from .maptext import Grid
@@ -56,7 +57,7 @@ def write_map(world: WorldMap, path: str | os.PathLike[str], comment: str | None
     check_out(path, force=True)
     text = header + format_for(world, path)
     try:
-        Path(path).write_text(text, encoding="utf-8", newline="\n")
+        replace_file(path, text)  # never half a map: the old file or the whole new one
     except OSError as err:
         raise MapError(shown(str(path)), 0, 0, problem_of(err, Path(path), "write")) from None
 

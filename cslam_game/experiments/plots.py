@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import io
 import math
 import numbers
 import re
@@ -24,6 +25,7 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..files import replace_file
 from .grid import fmt_value
 from .report import is_thesis_setting
 from .store import cell_key, cell_key_of
@@ -34,7 +36,9 @@ DPI = 100
 
 def _save(fig: Figure, path: Path) -> Path:
     FigureCanvasAgg(fig)
-    fig.savefig(path, dpi=DPI)
+    image = io.BytesIO()
+    fig.savefig(image, dpi=DPI, format=path.suffix.lstrip(".") or "png")
+    replace_file(path, image.getvalue())  # never half a picture
     return path
 
 

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .. import __version__
+from ..files import replace_file
 from .grid import CELL_PARAMS, DEFAULT, fmt_value
 from .thesis import TABLE_5_1, TABLE_5_2_STEPS, TABLE_5_2_TIME, lookup
 
@@ -221,4 +222,4 @@ def render(exp, summary: Sequence[dict], pictures: Sequence[Path]) -> str:
 
 
 def write_report(path: str | os.PathLike[str], exp, summary, pictures) -> None:
-    Path(path).write_text(render(exp, summary, pictures), encoding="utf-8")
+    replace_file(path, render(exp, summary, pictures))

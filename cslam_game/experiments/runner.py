@@ -20,10 +20,11 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import CslamError
+from ..files import replace_file
 from .executors import check_jobs, default_jobs, make_executor
 from .grid import Grid, build_grid, check_cells, load_worlds
 from .lock import FolderLock
-from .store import ResultStore, key_of, os_problem, replace_file, run_key
+from .store import ResultStore, key_of, os_problem, run_key
 from .summary import summarize, write_summary
 
 ALL_MAPS = ("map1", "map2", "map3", "map4", "map5")

@@ -29,6 +29,7 @@ from pathlib import Path
 from .. import __version__
 from ..core.result import RunResult
 from ..errors import CslamError
+from ..files import replace_file, write_all
 from ..wording import counted
 from .grid import PARAMS, Cell, fmt_value
 
@@ -280,9 +281,7 @@ class ResultStore:
         assert self._fd is not None, "open() first"
         data = _line(row[name] for name in COLUMNS).encode("utf-8")
         try:
-            done = 0
-            while done < len(data):
-                done += _write(self._fd, data[done:])
+            write_all(self._fd, data)
         except OSError as err:
             try:
                 os.ftruncate(self._fd, self._size)  # no partial line left behind
@@ -311,30 +310,6 @@ class ResultStore:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-
-def _write(fd: int, data: bytes) -> int:
-    """``os.write`` (a test replaces it with a writer whose disk fills up)."""
-    return os.write(fd, data)
-
-
-def replace_file(path: Path, data: bytes) -> None:
-    """Write ``path`` whole through a temporary file: a kill or a full disk leaves either
-    the old file or the new one, never half of it."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-        try:
-            done = 0
-            while done < len(data):
-                done += _write(fd, data[done:])
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        os.replace(tmp, path)
-    except OSError:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def os_problem(path: Path, err: OSError) -> str:

@@ -25,10 +25,12 @@ Which runs count (decisions SPEC leaves open):
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 from collections.abc import Iterable, Sequence
 
+from ..files import replace_file
 from .grid import CELL_PARAMS, Cell
 from .store import cell_key, cell_key_of, csv_value
 
@@ -171,11 +173,12 @@ def summarize(cells: Sequence[Cell], rows: Iterable[dict[str, str]]) -> list[dic
 
 
 def write_summary(path: str | os.PathLike[str], summary: Sequence[dict[str, object]]) -> None:
-    with open(path, "w", encoding="utf-8", newline="") as f:
-        writer = csv.writer(f, lineterminator="\n")
-        writer.writerow(SUMMARY_COLUMNS)
-        for item in summary:
-            writer.writerow(_cell_text(item[c]) for c in SUMMARY_COLUMNS)
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(SUMMARY_COLUMNS)
+    for item in summary:
+        writer.writerow(_cell_text(item[c]) for c in SUMMARY_COLUMNS)
+    replace_file(path, text.getvalue())
 
 
 def _cell_text(value: object) -> str:

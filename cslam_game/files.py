@@ -1,0 +1,42 @@
+"""Writing files so that a kill or a full disk never leaves half of one.
+
+Maps (``cslam maps import/generate``), experiment outputs and the results file all
+write through here: the new text goes to a temporary file beside the target, is
+flushed to disk, and replaces the target in one rename, so what is on disk is
+always either the old file or the whole new one.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+def write_all(fd: int, data: bytes) -> None:
+    """Write all of ``data`` to an open descriptor (``os.write`` may write less)."""
+    done = 0
+    while done < len(data):
+        done += _write(fd, data[done:])
+
+
+def _write(fd: int, data: bytes) -> int:
+    """``os.write`` (a test replaces it with a writer whose disk fills up)."""
+    return os.write(fd, data)
+
+
+def replace_file(path: str | os.PathLike[str], data: bytes | str) -> None:
+    """Write ``path`` whole through a temporary file beside it (text as UTF-8)."""
+    path = Path(path)
+    data = data.encode("utf-8") if isinstance(data, str) else data
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        try:
+            write_all(fd, data)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        raise
