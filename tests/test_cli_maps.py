@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -187,3 +190,18 @@ def test_counts_of_one_are_singular(tmp_path, capsys):
     assert "1 free cell," in capsys.readouterr().out
     assert main(["run", "--map", str(one), "--robots", "1"]) == 0
     assert "1 free cell, 1 robot, WS 5" in capsys.readouterr().out
+
+
+def test_a_reader_that_leaves_early_is_no_error(monkeypatch):
+    """``cslam maps list | head -1``: the pipe's reader is gone when the list is written;
+    the command stops quietly with exit 0 (it is not a bad map or a full disk)."""
+    read, write = os.pipe()
+    os.close(read)  # the reader left: every write now fails with a broken pipe
+    gone, err = os.fdopen(write, "w", buffering=1), io.StringIO()  # each line written
+    monkeypatch.setattr(sys, "stdout", gone)
+    monkeypatch.setattr(sys, "stderr", err)
+    code = main(["maps", "list"])
+    monkeypatch.undo()
+    with contextlib.suppress(BrokenPipeError):  # (what the list left in the buffer)
+        gone.close()
+    assert (code, err.getvalue()) == (0, "")

@@ -36,13 +36,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `cslam maps list | head`: the reader left, not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as err:  # the file system said no (full, read-only, ...): one line
         where = f"{err.filename}: " if err.filename else ""
         print(f"cslam {args.command}: error: {where}{err.strerror or err}", file=sys.stderr)
         return 2
-    except BrokenPipeError:  # e.g. `cslam maps list | head`: the reader left, not an error
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

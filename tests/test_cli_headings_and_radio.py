@@ -1,4 +1,4 @@
-"""CLI for issue 6: headings and communication options in run and experiment; bad input exits 2."""
+"""CLI: headings and communication options in run and experiment; bad input exits 2."""
 
 import json
 
