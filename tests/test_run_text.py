@@ -41,3 +41,16 @@ def test_text_lists_an_undone_merge_as_undone_and_no_success_when_split():
     else:  # merged again, correctly, after the undo
         assert result.all_merged_step > undone_step
         assert f"at step {result.all_merged_step}" in text
+
+
+def test_one_map_made_by_a_wrong_merge_is_no_success():
+    """The thesis calls "every robot in one map" a success; through a wrong merge that
+    stayed (no guard to undo it) the text says no success, and why."""
+    sim = Simulation(SimConfig(map="map1", robots=2, seed=3))
+    force_wrong_merge(sim)
+    result = sim.run()
+    assert result.all_merged_step == 0 and result.wrong_merges == 1
+    assert summary(result).splitlines()[2] == (
+        "no success: every robot merged into one map at step 0, but through 1 WRONG merge; "
+        f"final map accuracy {result.map_accuracy:.3f}"
+    )

@@ -100,13 +100,35 @@ def test_a_step_lists_its_first_refusals_and_counts_the_rest_in_one_line():
 def test_a_look_into_the_past_says_when_older_lines_were_let_go():
     log = GameLog()
     for k in range(gamelog.LOG_LINES + 7):
-        log.add(f"line {k}", step=k)
+        log.add_refusal(f"line {k}", palette.REFUSED, step=k)
     assert log.dropped == 7 and len(log) == gamelog.LOG_LINES
     older = log.upto(3)  # every line of steps up to 3 is gone: the note, not an empty log
     assert older == [
         (f"(7 older lines not kept: the log holds {gamelog.LOG_LINES})", palette.TEXT_DIM)
     ]
     assert [t for t, _ in log.upto(10)][1:] == ["line 7", "line 8", "line 9", "line 10"]
+
+
+def test_merges_and_undos_outlive_any_number_of_refusals():
+    """Looking back at a merge's step shows the merge, however many refusals came after
+    it (they are let go first, oldest first); the log stays near ``LOG_LINES`` lines."""
+    log = GameLog()
+    log.add("step 3: 1 + 2 at 80%, correct", step=3)
+    for step in range(4, 400):
+        for k in range(5):
+            log.add_refusal(f"step {step}: refusal {k}", palette.REFUSED, step)
+        if step == 50:
+            log.add("step 50: merge of 1 + 2 (step 3) undone", palette.MATCH_WRONG, step=50)
+    assert len(log) <= gamelog.LOG_LINES + 1
+    assert [t for t, _ in log.upto(3)][1:] == ["step 3: 1 + 2 at 80%, correct"]
+    assert [t for t, _ in log.upto(60)][1:] == [
+        "step 3: 1 + 2 at 80%, correct",
+        "step 50: merge of 1 + 2 (step 3) undone",
+    ]
+    newest = [t for t, _ in log][-4:]  # the newest step's refusals, as they came
+    assert newest == [f"step 399: refusal {k}" for k in range(3)] + [
+        "step 399: 2 more refusals, not listed"
+    ]
 
 
 def test_the_count_of_unlisted_refusals_survives_older_lines_being_let_go():

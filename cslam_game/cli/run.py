@@ -119,6 +119,13 @@ def summary(r: RunResult) -> str:
 def success(r: RunResult) -> str:
     """The thesis's success (every robot merged into one map), the final map's accuracy."""
     accuracy = f"final map accuracy {r.map_accuracy:.3f}"
+    undone = {index for index, _ in r.undone}
+    wrong = sum(1 for k, m in enumerate(r.merges) if not m.correct and k not in undone)
+    if r.all_merged_step is not None and wrong:  # the thesis counts it, nobody should
+        return (
+            f"no success: every robot merged into one map at step {r.all_merged_step}, "
+            f"but through {counted(wrong, 'WRONG merge')}; {accuracy}"
+        )
     if r.all_merged_step is not None:
         return f"success: every robot merged into one map at step {r.all_merged_step}; {accuracy}"
     groups = " + ".join(group_name(g) for g in r.final_groups)

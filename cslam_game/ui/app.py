@@ -15,6 +15,7 @@ import pygame
 
 from ..config import SimConfig
 from ..errors import CslamError
+from ..wording import counted
 from . import controls, hud, inspector_view, layout, palette, panels_view, render
 from .controller import Controller
 from .hud import Status, Text
@@ -232,7 +233,7 @@ class App(Controller):
             speed=speed,
             pairs=pairs,
             ap=shot.ap,
-            title=f"{shot.world.name} · {len(shot.robots)} robots · WS {shot.ws} · "
+            title=f"{shot.world.name} · {counted(len(shot.robots), 'robot')} · WS {shot.ws} · "
             f"AP {shot.ap:g} · seed {self.config.seed}",
         )
 
@@ -410,7 +411,7 @@ class App(Controller):
 
     def _caption(self) -> None:
         pygame.display.set_caption(
-            f"cslam-game: {self.snapshot.world.name}, {self.config.robots} robots"
+            f"cslam-game: {self.snapshot.world.name}, {counted(self.config.robots, 'robot')}"
         )
 
 

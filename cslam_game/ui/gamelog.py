@@ -13,10 +13,12 @@ from ..wording import counted
 from . import palette
 from .names import ranges
 
+#: lines kept; past it the oldest refusal lines go first: merges, undos and a run's end
+#: stay (at most a few per robot), so looking back always shows the run's decisions
 LOG_LINES = 200
 #: refusal lines listed for one step; the rest are counted in one line, so a guarded
-#: swarm refusing hundreds of placements a step cannot push every other step out
-REFUSALS_PER_STEP = 12
+#: swarm refusing hundreds of placements a step cannot bury that step's merges
+REFUSALS_PER_STEP = 3
 #: the text of the line a restart leaves between two runs
 DIVIDER = "—" * 4 + " new run " + "—" * 4  #: em dashes: the font has no box-drawing lines
 
@@ -25,31 +27,50 @@ Colour = tuple[int, int, int]
 
 @dataclass
 class GameLog:
-    """The newest ``LOG_LINES`` lines with their colours and steps.
+    """The log's lines with their colours and steps: the newest ``LOG_LINES``, and every
+    merge, undo and end line of the run however old.
 
     A line of the current run carries the step it tells of: looking at the past
     shows only the lines up to the shown step, so the log reads as it did then.
-    ``scroll`` counts lines up from the newest shown (the mouse wheel). Lines pushed
-    out are counted (``dropped``) and the log says so at its top.
+    ``scroll`` counts lines up from the newest shown (the mouse wheel). Lines let go
+    are counted (``dropped``) and the log says so at its top.
     """
 
     lines: list[tuple[str, Colour]] = field(default_factory=list)
     steps: list[int | None] = field(default_factory=list)  #: None: an earlier run's line
+    #: per line: a refusal's (or a count of refusals): the lines let go first
+    refusals: list[bool] = field(default_factory=list)
     scroll: int = 0
-    dropped: int = 0  #: lines pushed out by newer ones
+    dropped: int = 0  #: lines let go for newer ones
     _refused: tuple[int | None, int, int] = (None, 0, -1)  #: step, refusals, summary line
 
-    def add(self, line: str, colour: Colour = palette.TEXT, step: int | None = None) -> None:
+    def add(
+        self,
+        line: str,
+        colour: Colour = palette.TEXT,
+        step: int | None = None,
+        refusal: bool = False,
+    ) -> None:
         self.lines.append((line, colour))
         self.steps.append(step)
-        over = len(self.lines) - LOG_LINES
-        if over > 0:
-            del self.lines[:over], self.steps[:over]
-            self.dropped += over
-            at, count, summary = self._refused
-            self._refused = (at, count, summary - over)
+        self.refusals.append(refusal)
+        if len(self.lines) > LOG_LINES:
+            self._let_go()
         if self.scroll:
             self.scroll = min(self.scroll + 1, len(self.lines) - 1)
+
+    def _let_go(self) -> None:
+        """Drop the oldest refusal line, never the one just added; with none left, keep
+        everything (decisions: a few per robot at most)."""
+        index = next((k for k, r in enumerate(self.refusals[:-1]) if r), None)
+        if index is None:
+            return
+        del self.lines[index], self.steps[index], self.refusals[index]
+        self.dropped += 1
+        at, count, summary = self._refused
+        if summary == index:
+            summary = -1
+        self._refused = (at, count, summary - (0 <= index < summary))
 
     def add_refusal(self, line: str, colour: Colour, step: int) -> None:
         """A refusal's line, or past ``REFUSALS_PER_STEP`` of one step, one more counted
@@ -57,17 +78,19 @@ class GameLog:
         at, count, summary = self._refused
         count = count + 1 if at == step else 1
         if count <= REFUSALS_PER_STEP:
-            self.add(line, colour, step)
+            self.add(line, colour, step, refusal=True)
+            summary = self._refused[2]  # (moved up if an older line was let go)
         elif summary >= 0 and self.steps[summary] == step:
             self.lines[summary] = (more_refused_line(step, count - REFUSALS_PER_STEP), colour)
         else:
-            self.add(more_refused_line(step, count - REFUSALS_PER_STEP), colour, step)
+            self.add(more_refused_line(step, count - REFUSALS_PER_STEP), colour, step, True)
             summary = len(self.lines) - 1
         self._refused = (step, count, summary)
 
     def new_run(self, divider: bool) -> None:
         """The lines so far belong to an ended run; ``divider``: draw a line under them."""
         self.steps = [None] * len(self.lines)
+        self.refusals = [True] * len(self.lines)  # an ended run's lines go first
         self._refused = (None, 0, -1)
         if divider and self.lines and self.lines[-1][0] != DIVIDER:
             self.add(DIVIDER, palette.TEXT_DIM)

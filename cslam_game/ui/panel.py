@@ -52,8 +52,10 @@ SLIDERS = {
 }
 
 
-#: communication ranges offered, in the CLI's words (``none``: unlimited, the thesis)
-COMM_RANGES = ["none", "0", "2", "4", "6", "8", "10", "15", "20", "30"]
+#: communication ranges offered (the CLI's ``none``, the thesis's unlimited radio, is
+#: worded as the status bar words it)
+UNLIMITED = "unlimited"
+COMM_RANGES = [UNLIMITED, "0", "2", "4", "6", "8", "10", "15", "20", "30"]
 HEADINGS = ["north", "random"]
 
 
@@ -257,8 +259,8 @@ def same_map(a: object, b: object) -> bool:
 
 
 def _choice_label(name: str, value) -> str:
-    """A choice field's value as its drop-down shows it (``none`` for no limit)."""
-    return "none" if value is None else str(value)
+    """A choice field's value as its drop-down shows it (``UNLIMITED`` for no limit)."""
+    return UNLIMITED if value is None else str(value)
 
 
 def _map_label(current: object) -> str:
@@ -272,7 +274,7 @@ def _parse(name: str, text, default):
     if isinstance(default, bool):
         return text == "on"
     if name == "comm_range":
-        return None if text == "none" else int(text)
+        return None if text == UNLIMITED else int(text)
     if choices_for(name) is not None:
         return text
     if text == "" or text.lower() in ("auto", "none"):
