@@ -73,6 +73,8 @@ def test_width_and_height_in_either_order():
         ("type octile\nheight 1\nwidth 4\nmap\n@.g@\n", 5, 3, "unknown character 'g'"),
         ("type octile\nheight 1\nwidth 3\nmap\n@@@\n", 5, 1, "no free cell"),
         ("type octile\nheight 1\nwidth 5\nmap\n@.@.@\n", 5, 4, "not connected"),
+        ("type octile\nwidth 9\nheight 2049\nmap\n", 3, 8, "more than the 2048 cells a side"),
+        ("type octile\nheight 4\nwidth 5000\nmap\n", 3, 7, "width 5000 is more than the 2048"),
     ],
 )
 def test_bad_files_name_line_column_and_problem(text, line, col, words):

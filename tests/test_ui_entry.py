@@ -87,6 +87,10 @@ def test_unknown_option_and_bad_size_exit_2(capsys):
         main(["--headless", "--size", "big"])
     assert stop.value.code == 2
     assert "WIDTHxHEIGHT" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stop:  # 16000x16000 filled 8 GB
+        main(["--headless", "--size", "16000x16000"])
+    assert stop.value.code == 2
+    assert "window must be at most 7680x4320" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

@@ -33,7 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_size,
         default=(1280, 800),
         metavar="WxH",
-        help="window size (default 1280x800)",
+        help="window size, 640x400 to 7680x4320 (default 1280x800)",
     )
     g.add_argument(
         "--headless", action="store_true", help="no window: step and write --screenshot / --record"
@@ -64,6 +64,10 @@ def _size(text: str) -> tuple[int, int]:
     if w < layout.MIN_WINDOW[0] or h < layout.MIN_WINDOW[1]:
         raise argparse.ArgumentTypeError(
             f"window must be at least {layout.MIN_WINDOW[0]}x{layout.MIN_WINDOW[1]}"
+        )
+    if w > layout.MAX_WINDOW[0] or h > layout.MAX_WINDOW[1]:
+        raise argparse.ArgumentTypeError(
+            f"window must be at most {layout.MAX_WINDOW[0]}x{layout.MAX_WINDOW[1]}"
         )
     return w, h
 

@@ -24,6 +24,8 @@ GAP = 8
 LABEL_H = 18  #: a panel's title line
 MAX_TILE = 40
 MIN_WINDOW = (640, 400)
+#: the largest window (or headless picture) drawn: 8K; a frame of it is ~130 MB of pixels
+MAX_WINDOW = (7680, 4320)
 
 
 @dataclass(frozen=True)
