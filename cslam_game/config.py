@@ -23,7 +23,9 @@ from .errors import ConfigError
 #: step counter) stays exact and fast. ``load_world`` bounds robots by the map; a WS
 #: larger than the map is legal (no window fits, so nothing merges).
 MAX_WS = 10_000
-MAX_ROBOTS = 10**7
+#: robots: every pair of unmerged groups is matched each step, robots² / 2 pairs; 1,000
+#: robots are 500,000 pairs (~0.5 GB, seconds a step), 6,400 filled 4 GB in step 0
+MAX_ROBOTS = 1_000
 MAX_SEED = 2**64 - 1  #: what a uint64 column (numpy, pandas) holds
 MAX_STEPS = 10**9
 MAX_COMM_RANGE = 10**7

@@ -24,6 +24,7 @@ from tests.helpers import run_cli
         ({"ws": 3037000500}, "ws must be at most 10,000"),
         ({"ws": 99999999999999999999}, "ws must be at most"),
         ({"robots": 10**30}, "robots must be at most"),
+        ({"robots": 1001}, "robots must be at most 1,000"),
         ({"seed": MAX_SEED + 1}, "seed must be at most"),
         ({"max_steps": 10**30}, "max_steps must be at most"),
         ({"comm_range": 10**30}, "comm_range must be at most"),

@@ -7,7 +7,7 @@ import sys
 from dataclasses import fields
 from typing import NoReturn
 
-from ..config import HEADINGS, SimConfig, parse_starts
+from ..config import HEADINGS, MAX_ROBOTS, SimConfig, parse_starts
 from ..core import landmarks, planning
 from ..errors import ConfigError
 
@@ -42,7 +42,8 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         "--robots",
         type=int,
         default=DEFAULTS.robots,
-        help=f"number of robots, 1 to the map's free cells (default {DEFAULTS.robots})",
+        help=f"number of robots, 1 to the map's free cells and at most {MAX_ROBOTS:,} "
+        f"(default {DEFAULTS.robots})",
     )
     g.add_argument(
         "--ws",
