@@ -344,3 +344,28 @@ def test_a_pairs_kept_bound_rules_out_its_mirror_too(monkeypatch):
     )
     assert bounds.evidence(b, c, *cells, floor, lambda: made.append(1) or ([], 0)) is None
     assert made == [1]
+
+
+def test_an_open_room_settles_the_ambiguity_test_with_one_count(monkeypatch):
+    """Two maps of the same open room: hundreds of shifts reach the floor, the first
+    one counted (highest bound) already places B elsewhere; asked again (the verdict's
+    next candidate) nothing is counted twice."""
+    room = np.full((10, 10), 0, np.int8)  # landmark value 0: the middle of an open floor
+    a, b = LocalMap(room.copy(), (0, 0)), LocalMap(room.copy(), (0, 0))
+    bounds = family_rival.ShiftBounds(a, b)
+    floor = 40
+    shifts, _ = bounds.open_shifts(floor)
+    assert len(shifts) > 20
+    counted = []
+    real = family_rival.clean_agreement
+    monkeypatch.setattr(
+        family_rival, "clean_agreement", lambda *args: counted.append(args[2]) or real(*args)
+    )
+    assert shifts[0] == (0, 0)  # the whole overlap: the highest bound
+    assert bounds.placed_elsewhere((0, 0), floor)  # (0, 0) is skipped: the next settles it
+    assert counted == [shifts[1]]
+    assert bounds.placed_elsewhere(shifts[1], floor)  # the best, counted now
+    assert bounds.placed_elsewhere((0, 0), floor)  # nothing counted twice
+    assert counted == [shifts[1], shifts[0]]
+    found, best = placements(a, b, floor)
+    assert set(found) == {o for o in shifts if real(a, b, o) >= floor}

@@ -72,13 +72,18 @@ def offsets_of(clean: np.ndarray, a: LocalMap, b: LocalMap) -> dict[tuple[int, i
 @given(grids(), grids(), st.tuples(st.integers(-3, 3), st.integers(-3, 3)), st.data())
 def test_the_ambiguity_tests_rival_is_the_best_other_clean_translation(ga, gb, origin, data):
     """``_rivalled`` (bounds, then exact counts where they leave a translation) says yes
-    exactly when some other translation's clean agreement reaches the floor."""
+    exactly when some other translation's clean agreement reaches the floor; asked
+    again and again of one pair (one verdict's candidates), with the bounds made once."""
     a, b = LocalMap(ga, origin), LocalMap(gb, (0, 0))
     clean = offsets_of(guard._clean(a, b), a, b)
-    offset = data.draw(st.sampled_from(sorted(clean)))
-    floor = data.draw(st.floats(0.5, 12))
-    expected = any(v >= floor for o, v in clean.items() if o != offset)
-    assert guard._rivalled(a, b, offset, floor, guard.SpectraCache()) == expected
+    rivalled, kept = None, []
+    for _ in range(3):
+        offset = data.draw(st.sampled_from(sorted(clean)))
+        floor = data.draw(st.floats(0.5, 12))
+        expected = any(v >= floor for o, v in clean.items() if o != offset)
+        rivalled = rivalled or guard._rivalled(a, b, guard.SpectraCache(), kept)
+        assert rivalled(offset, floor) == expected
+        assert len(kept) == 1
 
 
 @settings(max_examples=40, deadline=None)

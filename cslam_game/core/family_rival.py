@@ -104,24 +104,62 @@ def placements(
     few shifts with no such conflict and a bound reaching the floor are counted
     exactly, on the overlap's cells (``overlap.clean_agreement``).
     """
-    if sa is None or sb is None:
-        shape = correlation_shape(a.shape, b.shape)
-        sa, sb = Spectra(a, shape), Spectra(b, shape)
-    clash, bound = shift_bounds(sa, sb)
-    open_ = clash == 0
-    check = open_ & (bound >= floor)
-    best = int(bound[open_ & ~check].max(initial=0))  # the shifts not counted: below floor
+    shifts, best = ShiftBounds(a, b, sa, sb).open_shifts(floor)
     found = []
-    h, w = bound.shape
-    for i, j in zip(*np.nonzero(check)):
-        dr = int(i) if i < a.shape[0] else int(i) - h  # shifts >= 0 first, negative ones wrap
-        dc = int(j) if j < a.shape[1] else int(j) - w
-        offset = (dr - a.origin[0] + b.origin[0], dc - a.origin[1] + b.origin[1])
+    for offset in shifts:
         agree = clean_agreement(a, b, offset)
         best = max(best, agree)
         if agree >= floor:
             found.append(offset)
     return found, best
+
+
+class ShiftBounds:
+    """Per shift of B onto A: the walls on free cells and the bound on agreement
+    (``shift_bounds``), made once for every question a verdict asks of the pair; the
+    shifts without a wall on a free cell are ranked by bound once, and each exact
+    count is kept."""
+
+    def __init__(self, a: LocalMap, b: LocalMap, sa=None, sb=None):
+        if sa is None or sb is None:
+            shape = correlation_shape(a.shape, b.shape)
+            sa, sb = Spectra(a, shape), Spectra(b, shape)
+        self.a, self.b = a, b
+        clash, bound = shift_bounds(sa, sb)
+        h, w = bound.shape
+        at = np.flatnonzero(clash == 0)
+        at = at[np.argsort(-bound.ravel()[at], kind="stable")]  # highest first, row-major
+        self.bounds = bound.ravel()[at]
+        rows, cols = np.divmod(at, w)
+        rows = np.where(rows < a.shape[0], rows, rows - h)  # shifts >= 0, then the wrapped
+        cols = np.where(cols < a.shape[1], cols, cols - w)
+        rows += b.origin[0] - a.origin[0]
+        cols += b.origin[1] - a.origin[1]
+        self._offsets = list(zip(rows.tolist(), cols.tolist()))
+        self._agree: dict[tuple[int, int], int] = {}
+
+    def open_shifts(self, floor: float) -> tuple[list[tuple[int, int]], int]:
+        """The frame offsets whose shift puts no wall on a free cell and whose bound
+        reaches ``floor``, highest bound first (ties row-major), and the best bound of
+        the other shifts without such a conflict."""
+        reach = int(np.count_nonzero(self.bounds >= floor))
+        best = int(self.bounds[reach]) if reach < len(self.bounds) else 0
+        return self._offsets[:reach], best
+
+    def agreement(self, offset: tuple[int, int]) -> int:
+        """``clean_agreement`` at a frame offset, counted once."""
+        got = self._agree.get(offset)
+        if got is None:
+            got = self._agree[offset] = clean_agreement(self.a, self.b, offset)
+        return got
+
+    def placed_elsewhere(self, offset: tuple[int, int], floor: float) -> bool:
+        """Is there a conflict-free placement of B on A other than ``offset`` agreeing on
+        at least ``floor`` cells? ``placements``' answer, found sooner: the shifts are
+        counted most promising first and the first one settles it (in an open room
+        hundreds of shifts reach the floor: counting them all was 60 % of a run)."""
+        shifts, _ = self.open_shifts(floor)
+        return any(o != offset and self.agreement(o) >= floor for o in shifts)
 
 
 class Spectra:

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernels
-from .family_rival import SpectraCache, contested, placements, size_class
+from .family_rival import ShiftBounds, SpectraCache, contested, size_class
 from .local_map import WALL, YELLOW, LocalMap
 from .matching import correlation_shape, from_spectrum, shift_spectrum
 from .overlap import clean_agreement, clean_agreements
@@ -96,6 +96,7 @@ def choose(
     first = None
     need = max(min_overlap * ws * ws, 1)
     ranked = candidates(pairs)
+    rivalled = _rivalled(a, b, spectra, [])
     for k, agree in _counted(a, b, ranked, _unsettled(ranked, conflicting)):
         row = ranked[k].tolist()
         offset = (row[0] - row[2], row[1] - row[3])
@@ -106,8 +107,7 @@ def choose(
         if reason == "ambiguous":
             floor = AMBIGUITY * agree
             if not (
-                _rivalled(a, b, offset, floor, spectra)
-                or (rivals is not None and rivals() >= floor)
+                rivalled(offset, floor) or (rivals is not None and rivals() >= floor)
             ):  # no other translation or turn comes close: the pair's one placement
                 refused = _first_refused(ranked, first, k)
                 if k > 0 and waits is not None and waits(offset):
@@ -265,14 +265,22 @@ def best_clean(a: LocalMap, b: LocalMap) -> int:
     return int(_clean(a, b).max())
 
 
-def _rivalled(a: LocalMap, b: LocalMap, offset, floor: float, spectra: SpectraCache) -> bool:
-    """Does a conflict-free translation of B onto A other than ``offset`` agree on at
-    least ``floor`` cells? Exact: ``family_rival.placements`` bounds every translation
-    from three planes per map and counts only the few its bounds leave (the maps'
-    transforms kept in ``spectra`` for the pass)."""
-    shape = size_class(a.shape[0] + b.shape[0] - 1), size_class(a.shape[1] + b.shape[1] - 1)
-    found, _ = placements(a, b, floor, spectra.get(a, shape), spectra.get(b, shape))
-    return any(other != offset for other in found)
+def _rivalled(a: LocalMap, b: LocalMap, spectra: SpectraCache, kept: list):
+    """``rivalled(offset, floor)``: does a conflict-free translation of B onto A other
+    than ``offset`` agree on at least ``floor`` cells? Exact: ``family_rival.ShiftBounds``
+    bounds every translation from three planes per map (made once for all the verdict's
+    candidates, kept in ``kept``; the maps' transforms in ``spectra`` for the pass) and
+    counts only the shifts its bounds leave."""
+
+    def rivalled(offset, floor: float) -> bool:
+        if not kept:
+            shape = (
+                size_class(a.shape[0] + b.shape[0] - 1), size_class(a.shape[1] + b.shape[1] - 1)
+            )  # fmt: skip
+            kept.append(ShiftBounds(a, b, spectra.get(a, shape), spectra.get(b, shape)))
+        return kept[0].placed_elsewhere(offset, floor)
+
+    return rivalled
 
 
 def overlap_evidence(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
