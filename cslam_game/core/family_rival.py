@@ -116,35 +116,46 @@ def placements(
 
 class ShiftBounds:
     """Per shift of B onto A: the walls on free cells and the bound on agreement
-    (``shift_bounds``), made once for every question a verdict asks of the pair; the
-    shifts without a wall on a free cell are ranked by bound once, and each exact
-    count is kept."""
+    (``shift_bounds``), made once for every question a verdict asks of the pair, with
+    each exact count kept."""
 
     def __init__(self, a: LocalMap, b: LocalMap, sa=None, sb=None):
         if sa is None or sb is None:
             shape = correlation_shape(a.shape, b.shape)
             sa, sb = Spectra(a, shape), Spectra(b, shape)
         self.a, self.b = a, b
-        clash, bound = shift_bounds(sa, sb)
-        h, w = bound.shape
-        at = np.flatnonzero(clash == 0)
-        at = at[np.argsort(-bound.ravel()[at], kind="stable")]  # highest first, row-major
-        self.bounds = bound.ravel()[at]
-        rows, cols = np.divmod(at, w)
-        rows = np.where(rows < a.shape[0], rows, rows - h)  # shifts >= 0, then the wrapped
-        cols = np.where(cols < a.shape[1], cols, cols - w)
-        rows += b.origin[0] - a.origin[0]
-        cols += b.origin[1] - a.origin[1]
-        self._offsets = list(zip(rows.tolist(), cols.tolist()))
+        clash, self.bound = shift_bounds(sa, sb)
+        self.open = clash == 0
         self._agree: dict[tuple[int, int], int] = {}
+        #: for ``placed_elsewhere``, asked of many floors: every open shift ranked once
+        #: (flat indices, their bounds), and the first ones' frame offsets as asked
+        self._ranked: tuple[np.ndarray, np.ndarray] | None = None
+        self._offsets: list[tuple[int, int]] = []
 
     def open_shifts(self, floor: float) -> tuple[list[tuple[int, int]], int]:
         """The frame offsets whose shift puts no wall on a free cell and whose bound
         reaches ``floor``, highest bound first (ties row-major), and the best bound of
         the other shifts without such a conflict."""
-        reach = int(np.count_nonzero(self.bounds >= floor))
-        best = int(self.bounds[reach]) if reach < len(self.bounds) else 0
-        return self._offsets[:reach], best
+        at, best = self._reaching(floor)
+        return self._frame_offsets(at), best
+
+    def _reaching(self, floor: float) -> tuple[np.ndarray, int]:
+        """``open_shifts`` as flat indices [dr % H, dc % W]."""
+        bound = self.bound.ravel()
+        check = self.open.ravel() & (bound >= floor)
+        best = int(bound[self.open.ravel() & ~check].max(initial=0))  # not counted: below
+        at = np.flatnonzero(check)
+        return at[np.argsort(-bound[at], kind="stable")], best
+
+    def _frame_offsets(self, at: np.ndarray) -> list[tuple[int, int]]:
+        """Flat indices [dr % H, dc % W] -> frame offsets (B's frame x is A's x + offset)."""
+        (h, w), a, b = self.bound.shape, self.a, self.b
+        rows, cols = np.divmod(at, w)
+        rows = np.where(rows < a.shape[0], rows, rows - h)  # shifts >= 0, then the wrapped
+        cols = np.where(cols < a.shape[1], cols, cols - w)
+        rows += b.origin[0] - a.origin[0]
+        cols += b.origin[1] - a.origin[1]
+        return list(zip(rows.tolist(), cols.tolist()))
 
     def agreement(self, offset: tuple[int, int]) -> int:
         """``clean_agreement`` at a frame offset, counted once."""
@@ -158,8 +169,21 @@ class ShiftBounds:
         at least ``floor`` cells? ``placements``' answer, found sooner: the shifts are
         counted most promising first and the first one settles it (in an open room
         hundreds of shifts reach the floor: counting them all was 60 % of a run)."""
-        shifts, _ = self.open_shifts(floor)
-        return any(o != offset and self.agreement(o) >= floor for o in shifts)
+        if self._ranked is None:
+            self._ranked = self._reaching(-np.inf)[0], np.sort(-self.bound[self.open])
+        at, bounds = self._ranked
+        reach = int(np.searchsorted(bounds, -floor, side="right"))  # bounds >= floor
+        for k in range(reach):
+            if k == len(self._offsets):  # (thousands in an open room: framed as reached)
+                self._offsets += self._frame_offsets(at[k : k + PLACED_CHUNK])
+            o = self._offsets[k]
+            if o != offset and self.agreement(o) >= floor:
+                return True
+        return False
+
+
+#: shifts ``placed_elsewhere`` turns into frame offsets at a time
+PLACED_CHUNK = 16
 
 
 class Spectra:
