@@ -66,6 +66,8 @@ def test_width_and_height_in_either_order():
         ("type octile\nheight 4\nwidth 6\nsize 9\nmap\n", 4, 1, "expected a header line"),
         ("type octile\nheight 3\nwidth 6\nmap\n@@@@@@\n@....@\n", 7, 1, "height is 3"),
         ("type octile\nheight 1\nwidth 3\nmap\n@.@\n@.@\n", 6, 1, "more grid rows"),
+        ("type octile\nheight 1\nwidth 3\nmap\n@.@\n\n@.@\n", 7, 1, "more grid rows"),
+        ("type octile\nheight 1\nwidth 4\nmap\n@.@  \n", 5, 4, "spaces at its end are not"),
         ("type octile\nheight 2\nwidth 3\nmap\n@.@\n\n@.@\n", 6, 1, "blank line inside"),
         ("type octile\nheight 1\nwidth 4\nmap\n@.@\n", 5, 4, "row has 3 cells"),
         ("type octile\nheight 1\nwidth 2\nmap\n@.@\n", 5, 3, "row has 3 cells"),
@@ -172,3 +174,8 @@ def test_shipped_moving_ai_map_is_listed_and_loads_by_name(monkeypatch):
     assert path.suffix == ".map" and path.read_text().startswith("type octile\nheight 33\n")
     world = load_map(path)
     assert world.shape == (33, 33) and world.free_cells == 500 and not world.alleys_only()
+
+
+def test_sides_with_leading_zeros_read_as_their_numbers():
+    world = parse_movingai("type octile\nheight 003\nwidth 0004\nmap\n@@@@\n@..@\n@@@@\n", "m.map")
+    assert world.free.shape == (3, 4) and world.free_cells == 2

@@ -81,7 +81,8 @@ def _check_connected(free: np.ndarray, source: str, where: Where) -> None:
     line, col = where(*first)
     problem = (
         f"free space is not connected: {count} separate regions; "
-        f"this cell cannot be reached from line {line}, col {col}"
+        f"this cell cannot be reached from line {line}, col {col}; "
+        "'cslam maps import' keeps the largest area"
     )
     raise MapError(source, *where(*other), problem)
 

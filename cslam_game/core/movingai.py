@@ -24,41 +24,39 @@ FREE_CHARS, WALL_CHARS = ".GS", "@OTW"
 HINT = "(Moving AI: '.', 'G', 'S' free; '@', 'O', 'T', 'W' wall)"
 HEADER = "the header is 'type NAME', 'height H', 'width W', 'map'"
 _BAD = re.compile(r"[^.GS@OTW]")
-_SIDE = re.compile(r"[1-9][0-9]{0,6}")  # at most 9,999,999: bounds int() and messages
+_SIDE = re.compile(r"0*[1-9][0-9]{0,6}")  # at most 9,999,999: bounds int() and messages
 
 
 def parse_movingai(text: str, source: str = "<string>", *, name: str | None = None) -> WorldMap:
     """A Moving AI map as a ``WorldMap`` (one connected free area, as every map)."""
     grid = read_movingai(text, source)
-    try:
-        check_grid(grid.free, {}, source, grid.lines)
-    except MapError as err:
-        if "not connected" in err.problem:
-            hint = "; 'cslam maps import' keeps the largest area"
-            raise MapError(err.file, err.line, err.col, err.problem + hint) from None
-        raise
+    check_grid(grid.free, {}, source, grid.lines)
     return WorldMap.checked(grid.free, name or name_of(source), {})
 
 
 def read_movingai(text: str, source: str = "<string>") -> Grid:
     """Header and rows checked against each other; connectivity is left to the caller."""
-    lines = [line.rstrip() for line in split_lines(text)]
+    raw = split_lines(text)
+    lines = [line.rstrip() for line in raw]
     while lines and not lines[-1]:  # blank lines at the end
         lines.pop()
     height, width, start = _header(lines, source)
     rows = lines[start:]
     for i, row in enumerate(rows):
         number = start + i + 1
-        if i == height:
+        if i == height:  # (blank lines after the grid are fine: name the row past them)
+            number += next(k for k, later in enumerate(rows[i:]) if later)
             problem = f"more grid rows than the header's height {height}"
             raise MapError(source, number, 1, problem)
-        if not row:
+        if not row:  # (a row follows: blank lines at the end were dropped)
             raise MapError(source, number, 1, "blank line inside the grid")
         bad = _BAD.search(row)
         if bad:
             raise MapError(source, number, bad.start() + 1, f"unknown character {bad[0]!r} {HINT}")
         if len(row) != width:
             problem = f"row has {len(row)} cells, the header's width is {width}"
+            if len(raw[number - 1].rstrip("\r\n")) != len(row):
+                problem += " (the spaces at its end are not cells)"
             raise MapError(source, number, min(len(row), width) + 1, problem)
     if len(rows) < height:
         problem = f"the header's height is {height} but the grid has {len(rows)} rows"
