@@ -2,6 +2,13 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import pytest
 
 from cslam_game.experiments.grid import build_grid
@@ -50,3 +57,36 @@ def test_cli_dask_with_worker_processes(tmp_path, capsys):
     assert main([*common, "--out", str(tmp_path / "d"), "--executor", "dask", "--jobs", "2"]) == 0
     assert main([*common, "--out", str(tmp_path / "s"), "--executor", "serial"]) == 0
     assert rows_of(tmp_path / "d") == rows_of(tmp_path / "s")
+
+
+def test_ctrl_c_stops_a_dask_sweep_without_worker_tracebacks(tmp_path):
+    """Ctrl-C reaches the whole process group: the workers ignore it, the sweep stops,
+    says what it kept (exit 130), and every written row is whole."""
+    repo = Path(__file__).resolve().parents[1]
+    out = tmp_path / "out"
+    argv = ["experiment", "sweep", "--maps", "maze61", "--robots", "3", "--runs", "40",
+            "--out", str(out), "--no-plots", "--quiet", "--executor", "dask",
+            "--jobs", "2"]  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cslam_game.cli", *argv],
+        env={**os.environ, "PYTHONPATH": str(repo)}, stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE, start_new_session=True,
+    )  # fmt: skip
+    results = out / "results.csv"
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and proc.poll() is None:
+        if results.exists() and results.read_bytes().count(b"\n") >= 3:  # header + 2 rows
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.stderr.read()
+    os.killpg(proc.pid, signal.SIGINT)  # as a terminal sends Ctrl-C: to every process
+    _, err = proc.communicate(timeout=60)
+    text = err.decode()
+    assert proc.returncode == 128 + signal.SIGINT, text
+    assert "Traceback" not in text and "KeyboardInterrupt" not in text, text
+    assert "CancelledError" not in text, text
+    assert text.strip().splitlines() == [
+        f"interrupted: finished runs are in {results}; run the same command with --resume to finish"
+    ]
+    rows = read_rows(results)
+    assert 2 <= len(rows) < 40 and len({r["seed"] for r in rows}) == len(rows)

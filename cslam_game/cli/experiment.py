@@ -14,7 +14,13 @@ from pathlib import Path
 
 from ..core import landmarks, planning
 from ..errors import CslamError
-from ..experiments.executors import EXECUTORS, check_jobs, default_jobs, max_jobs
+from ..experiments.executors import (
+    EXECUTORS,
+    check_jobs,
+    check_scheduler,
+    default_jobs,
+    max_jobs,
+)
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
 from ..experiments.runner import KINDS, Experiment, grid_for, run_experiment
 from .interrupt import Stop
@@ -138,7 +144,12 @@ def add_parser(sub) -> None:
 
 
 def _on_off(text: str) -> bool:
-    return bool(parse_value("merge_guard", text))
+    """``--merge-guard on|off`` (true/false, yes/no, 1/0 too, as in ``--set``); argparse
+    words any other error as ``invalid _on_off value``."""
+    try:
+        return bool(parse_value("merge_guard", text))
+    except CslamError:
+        raise argparse.ArgumentTypeError(f"expected on or off, got {text!r}") from None
 
 
 def _values(args: argparse.Namespace) -> dict[str, list]:
@@ -171,8 +182,10 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
         raise CslamError("--resume and --overwrite exclude each other")
     grid = grid_for(args.kind, args.maps, _values(args), args.runs)
     jobs = default_jobs() if args.jobs is None else check_jobs(args.jobs)
-    if args.scheduler and args.executor != "dask":
-        raise CslamError("--scheduler needs --executor dask")
+    if args.scheduler is not None:
+        if args.executor != "dask":
+            raise CslamError("--scheduler needs --executor dask")
+        check_scheduler(args.scheduler)  # before the folder is touched
     out = check_out_dir(args.out or Path("results") / args.kind)
     return Experiment(
         kind=args.kind,

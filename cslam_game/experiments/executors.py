@@ -14,11 +14,14 @@ workers computing rows nobody will write.
 
 from __future__ import annotations
 
+import importlib.util
+import logging
 import math
 import multiprocessing as mp
 import os
 import signal
 import sys
+import threading
 from collections.abc import Iterator, Sequence
 
 from ..core.simulation import simulate
@@ -187,6 +190,68 @@ class ProcessExecutor:
 
 # -- dask.distributed --------------------------------------------------------------
 
+#: schemes of a scheduler reached at HOST:PORT (dask.distributed's comm backends, less
+#: ``inproc``: that one names a scheduler inside the same process, never another one's)
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+
+
+def check_scheduler(address: str) -> str:
+    """``--scheduler``: ``[SCHEME://]HOST:PORT`` as dask.distributed reads it (no scheme:
+    tcp), checked before connecting: a typo is one line now, not a traceback from deep in
+    dask or a 10 s wait for a port that cannot exist."""
+    where = f"--scheduler {address}"
+    scheme, sep, loc = address.rpartition("://")
+    scheme = scheme if sep else "tcp"
+    if scheme == "inproc":
+        raise CslamError(f"{where}: inproc:// is a scheduler inside one process; give a tcp:// one")
+    if scheme not in SCHEDULER_SCHEMES:
+        raise CslamError(
+            f"{where}: unknown scheme {scheme!r}; choose from {', '.join(SCHEDULER_SCHEMES)}"
+        )
+    if scheme == "ucx" and importlib.util.find_spec("distributed_ucxx") is None:
+        raise CslamError(f"{where}: ucx:// needs the distributed-ucxx package")
+    if loc.startswith("["):  # IPv6: [::1]:8786
+        host, bracket, port = loc[1:].partition("]")
+        ok = bool(bracket) and port.startswith(":")
+    else:
+        host, colon, port = loc.rpartition(":")
+        ok = bool(colon) and ":" not in host
+    port = port.removeprefix(":")
+    if not ok or not host or not port:
+        ipv6 = " (an IPv6 host in brackets: [::1]:8786)" if loc.count(":") > 1 else ""
+        problem = f"no HOST:PORT{ipv6}"
+    elif not (port.isascii() and port.isdigit() and 1 <= int(port) <= 65535):
+        problem = f"port {port} is not a number from 1 to 65535"
+    else:
+        return address
+    raise CslamError(f"{where}: {problem}; expected SCHEME://HOST:PORT, e.g. tcp://host:8786")
+
+
+def dask_setup(worker) -> None:
+    """dask's preload hook, run in each worker process of our LocalCluster once it has
+    started: ignore SIGINT, so Ctrl-C (sent to the whole process group) is handled by the
+    sweep's own process, which closes the cluster, instead of printing a KeyboardInterrupt
+    traceback from every worker. (A Ctrl-C in the second or so while the workers still
+    import can still make them print one: nothing of ours runs in them before this.)"""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _quiet_cancelled_runs() -> None:
+    """In a worker: no warning for a run cancelled by closing (``Async instruction ...
+    ended with CancelledError``): the sweep was stopped on purpose."""
+    logging.getLogger("distributed.worker.state_machine").setLevel(logging.ERROR)
+
+
+def _tls_configured() -> bool:
+    """Whether dask's configuration gives a client TLS certificates (or a loader of them)."""
+    import dask
+    from distributed.security import Security
+
+    if dask.config.get("distributed.client.security-loader", None):
+        return True
+    return Security().get_connection_args("client").get("ssl_context") is not None
+
 
 def _dask_chunk(chunk: Sequence[Task], payload) -> list[dict[str, str]]:
     cells, worlds = payload
@@ -218,28 +283,45 @@ class DaskExecutor:
                 "--executor dask needs dask.distributed: pip install 'cslam-game[cluster]'"
             ) from None
         self.cells, self.worlds, self.jobs = cells, worlds, jobs
-        self.scheduler, self.processes = scheduler, processes
+        self.scheduler = None if scheduler is None else check_scheduler(scheduler)
+        self.processes = processes
         self.client = self.cluster = None
 
     def __enter__(self):
         from distributed import Client, LocalCluster
 
         if self.scheduler:
-            try:
-                self.client = Client(self.scheduler, timeout=10)
-            except (OSError, TimeoutError) as err:
-                raise CslamError(f"--scheduler {self.scheduler}: cannot connect ({err})") from None
+            self.client = self._connect(Client)
         else:
             self.cluster = LocalCluster(
                 n_workers=self.jobs,
                 threads_per_worker=1,
                 processes=self.processes,
                 dashboard_address=None,
+                preload=[__name__] if self.processes else [],  # dask_setup: no Ctrl-C
             )
             self.client = Client(self.cluster)
         return self
 
-    def __exit__(self, *exc) -> None:
+    def _connect(self, client_class: type):
+        """A client of the scheduler at ``self.scheduler``, or one line saying why not."""
+        where = f"--scheduler {self.scheduler}"
+        try:
+            if not self.scheduler.startswith("tls://") or _tls_configured():
+                return client_class(self.scheduler, timeout=10)
+        except (OSError, TimeoutError, ValueError) as err:  # refused, no such host, dask's
+            raise CslamError(f"{where}: cannot connect ({err})") from None
+        raise CslamError(  # dask would raise a TypeError from deep inside
+            f"{where}: tls:// needs the client's certificates in dask's configuration "
+            "(distributed.comm.tls.ca-file, .client.cert, .client.key)"
+        )
+
+    def __exit__(self, exc_type, *exc) -> None:
+        if exc_type is not None and self.cluster is not None and self.processes:
+            try:  # stopped (Ctrl-C): closing cancels the runs, each worker would warn of it
+                self.client.run(_quiet_cancelled_runs)
+            except Exception:
+                pass  # a worker already gone: its warning is all that is lost
         if self.client is not None:
             self.client.close()
         if self.cluster is not None:

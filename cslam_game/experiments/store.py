@@ -14,7 +14,8 @@ last line; a failed write (a full disk) is cut back to the last whole row.
 parameter value no run could have), removes repeated runs (keeping the first),
 empty lines and a byte order mark, says what it did, and runs the rest. A bad
 line anywhere else is not what an interruption leaves; it is refused with its
-line number rather than silently lost.
+line number rather than silently lost. A file holding only the header (a sweep
+that failed to start) holds no run: a new sweep starts it again without a flag.
 """
 
 from __future__ import annotations
@@ -198,7 +199,7 @@ class ResultStore:
         if self.path.parent.exists() and not self.path.parent.is_dir():
             raise CslamError(f"{self.path.parent} is a file, not a folder: use another --out")
         exists = self.path.exists() and self.path.stat().st_size > 0
-        if exists and not (resume or overwrite):
+        if exists and not (resume or overwrite) and not self._header_only():
             raise CslamError(
                 f"{self.path} already exists: add --resume to finish that sweep "
                 "or --overwrite to start again"
@@ -211,6 +212,14 @@ class ResultStore:
         self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
         self._size = os.fstat(self._fd).st_size
         return self
+
+    def _header_only(self) -> bool:
+        """The file holds this version's header and nothing else, as a sweep that failed
+        to start (or was stopped before its first run ended) leaves it: no run to lose,
+        so a new sweep may start it again without --resume or --overwrite."""
+        header = _line(COLUMNS).encode()
+        with open(self.path, "rb") as f:
+            return f.read(len(header) + 1) == header
 
     def _load(self) -> None:
         data = self.path.read_bytes()
