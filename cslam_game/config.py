@@ -17,6 +17,7 @@ import numpy as np
 from .core import landmarks, planning
 from .core.world import WorldMap
 from .errors import ConfigError
+from .wording import counted
 
 #: Bounds of the numeric fields (docs/DECISIONS.md "Hostile input"): far above any
 #: useful value, low enough that every product the engine forms (WS², AP x WS², the
@@ -126,8 +127,8 @@ class SimConfig:
             raise ConfigError(f"a world must be a WorldMap, got {type(world).__name__}")
         if self.robots > world.free_cells:
             raise ConfigError(
-                f"{self.robots} robots do not fit on {world.name}: it has "
-                f"{world.free_cells} free cells"
+                f"{counted(self.robots, 'robot')} do not fit on {world.name}: it has "
+                f"{counted(world.free_cells, 'free cell')}"
             )
         for number, (row, col) in enumerate(self.starts or (), start=1):
             h, w = world.shape
@@ -205,7 +206,9 @@ def _normalise_starts(starts, robots: int) -> tuple[tuple[int, int], ...]:
             f"starts must be (row, col) pairs of whole numbers, got {starts!r}"
         ) from None
     if len(cells) != robots:
-        raise ConfigError(f"{len(cells)} start cells given for {robots} robots")
+        raise ConfigError(
+            f"{counted(len(cells), 'start cell')} given for {counted(robots, 'robot')}"
+        )
     return cells
 
 
@@ -218,6 +221,8 @@ def _whole(value: object) -> int:
 
 def parse_starts(text: str) -> tuple[tuple[int, int], ...]:
     """Parse ``"r,c;r,c"`` (the CLI's ``--starts``)."""
+    if not text.strip():
+        raise ConfigError('--starts is empty: give "row,col" per robot, e.g. "1,1;3,5"')
     cells = []
     for part in text.split(";"):
         pieces = part.strip().split(",")

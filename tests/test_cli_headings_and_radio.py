@@ -78,3 +78,8 @@ def test_experiment_sweeps_the_new_fields(capsys, tmp_path):
     header = rows[0].split(",")
     assert {"headings", "comm_range", "comm_loss"} <= set(header)
     assert len(rows) == 1 + 4
+
+
+def test_an_empty_starts_is_refused_not_ignored(capsys):
+    code, _, err = run_cli(capsys, "run", "--map", "map1", "--starts", "")
+    assert code == 2 and err.count("\n") == 1 and "--starts is empty" in err

@@ -120,3 +120,14 @@ def test_huge_ws_from_the_command_line_is_one_line(capsys):
         code, out, err = run_cli(capsys, "run", "--ws", value)
         assert code == 2 and out == "" and time.perf_counter() - t0 < 5
         assert err.count("\n") == 1 and "ws must be at most 10,000" in err
+
+
+def test_counts_of_one_are_worded_in_the_singular():
+    from cslam_game.core.world import WorldMap
+
+    one = np.zeros((3, 3), bool)
+    one[1, 1] = True
+    with pytest.raises(ConfigError, match="^2 robots do not fit on tiny: it has 1 free cell$"):
+        SimConfig(robots=2).check_world(WorldMap(one, "tiny"))
+    with pytest.raises(ConfigError, match="^1 start cell given for 2 robots$"):
+        SimConfig(robots=2, starts=((1, 1),))

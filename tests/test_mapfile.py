@@ -504,18 +504,24 @@ def test_mapfile_imports_without_pygame():
 
 
 def test_a_map_larger_than_a_run_reads_is_refused_where_it_passes_the_limit():
-    """2048 cells a side at most (``world.MAX_SIDE``): a 2049th column or row is named
+    """2048 cells a side at most (``world.MAX_MAP_SIDE``): a 2049th column or row is named
     by its line and column, before the grid is built."""
-    from cslam_game.core.world import MAX_SIDE
+    from cslam_game.core.world import MAX_MAP_SIDE
 
-    wide = "#" * (MAX_SIDE + 1) + "\n"
+    wide = "#" * (MAX_MAP_SIDE + 1) + "\n"
     with pytest.raises(MapError) as info:
         parse_map(wide, "wide.txt")
-    assert (info.value.line, info.value.col) == (1, MAX_SIDE + 1)
-    assert f"row has {MAX_SIDE + 1} cells" in info.value.problem
-    tall = "#.#\n" * (MAX_SIDE + 1)
+    assert (info.value.line, info.value.col) == (1, MAX_MAP_SIDE + 1)
+    assert f"row has {MAX_MAP_SIDE + 1} cells" in info.value.problem
+    tall = "#.#\n" * (MAX_MAP_SIDE + 1)
     with pytest.raises(MapError) as info:
         parse_map(tall, "tall.txt")
-    assert (info.value.line, info.value.col) == (MAX_SIDE + 1, 1)
-    square = "#" * MAX_SIDE + "\n" + ("#" + "." * (MAX_SIDE - 2) + "#\n") + "#" * MAX_SIDE + "\n"
-    assert parse_map(square, "ok.txt").free.shape == (3, MAX_SIDE)  # the limit itself reads
+    assert (info.value.line, info.value.col) == (MAX_MAP_SIDE + 1, 1)
+    square = (
+        "#" * MAX_MAP_SIDE
+        + "\n"
+        + ("#" + "." * (MAX_MAP_SIDE - 2) + "#\n")
+        + "#" * MAX_MAP_SIDE
+        + "\n"
+    )
+    assert parse_map(square, "ok.txt").free.shape == (3, MAX_MAP_SIDE)  # the limit itself reads

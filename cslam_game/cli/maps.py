@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from ..core.mapfile import (
+    MAX_SIDE,
     check_out,
     format_map,
     format_movingai,
@@ -93,7 +94,7 @@ def _add_generate(actions) -> None:
         required=True,
         type=_size,
         metavar="N|HxW",
-        help="grid size: N for NxN, or HxW (each side at least 3)",
+        help=f"grid size: N for NxN, or HxW (each side 3 to {MAX_SIDE})",
     )
     p.add_argument(
         "--free",

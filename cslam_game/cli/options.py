@@ -68,7 +68,8 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
         "--starts",
         metavar='"R,C;R,C"',
         help="fixed start cells, one row,col per robot separated by ';' "
-        "(default: the map's markers, then random by seed)",
+        "(default: the map's markers, then random by seed); a value starting with '-' "
+        "needs '=': --starts=-1,2",
     )
     g.add_argument(
         "--strategy",
@@ -161,7 +162,7 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
     Bad values raise ConfigError (exit 2 in the CLI).
     """
     values = {f.name: getattr(args, f.name) for f in fields(SimConfig) if hasattr(args, f.name)}
-    values["starts"] = parse_starts(args.starts) if args.starts else None
+    values["starts"] = parse_starts(args.starts) if args.starts is not None else None
     if values.get("guard_overlap", 0) is None:
         del values["guard_overlap"]  # not given: SimConfig's default
     elif "guard_overlap" in values and not values.get("merge_guard"):

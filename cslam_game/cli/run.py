@@ -74,11 +74,11 @@ SHOWN_REFUSALS = 10
 def summary(r: RunResult) -> str:
     """A few lines a person reads at a glance."""
     if r.explored:
-        ended = f"explored in {r.steps} steps"
+        ended = f"explored in {counted(r.steps, 'step')}"
     elif r.stalled:
         ended = f"STALLED at step {r.steps}: no map gained knowledge, no robot reached a new cell"
     else:
-        ended = f"NOT explored: stopped at the cap, {r.steps} steps"
+        ended = f"NOT explored: stopped at the cap, {counted(r.steps, 'step')}"
     lines = [
         f"{r.map}: {counted(r.free_cells, 'free cell')}, {counted(r.robots, 'robot')}, "
         f"WS {r.ws}, AP {r.ap:g}, seed {r.seed}",

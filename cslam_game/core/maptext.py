@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import CslamError, MapError
 from .mapcheck import check_grid, validate_world
-from .world import MAX_SIDE, WorldMap
+from .world import MAX_MAP_SIDE, WorldMap
 
 WALL, FREE = "#", "."
 HINT = "(use '#' wall, '.' free, 1-9 start)"
@@ -88,11 +88,11 @@ def _check_row(line: str, number: int, rows: list[str], lines: list[int], source
         if not rows and line.split()[0] in ("type", "height", "width", "map"):
             hint += "; a Moving AI map? name it *.map"
         raise MapError(source, number, bad.start() + 1, f"unknown character {bad[0]!r} {hint}")
-    if len(line) > MAX_SIDE:
-        problem = f"row has {len(line)} cells, more than the {MAX_SIDE} a side a run reads"
-        raise MapError(source, number, MAX_SIDE + 1, problem)
-    if len(rows) == MAX_SIDE:
-        raise MapError(source, number, 1, f"more than {MAX_SIDE} rows, the most a run reads")
+    if len(line) > MAX_MAP_SIDE:
+        problem = f"row has {len(line)} cells, more than the {MAX_MAP_SIDE} a side a run reads"
+        raise MapError(source, number, MAX_MAP_SIDE + 1, problem)
+    if len(rows) == MAX_MAP_SIDE:
+        raise MapError(source, number, 1, f"more than {MAX_MAP_SIDE} rows, the most a run reads")
     if rows and len(line) != len(rows[0]):
         width = len(rows[0])
         problem = f"row has {len(line)} cells, expected {width} like line {lines[0]}"

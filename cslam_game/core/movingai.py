@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import CslamError, MapError
 from .mapcheck import check_grid, validate_world
 from .maptext import Grid, name_of, split_lines
-from .world import MAX_SIDE, WorldMap
+from .world import MAX_MAP_SIDE, WorldMap
 
 FREE_CHARS, WALL_CHARS = ".GS", "@OTW"
 HINT = "(Moving AI: '.', 'G', 'S' free; '@', 'O', 'T', 'W' wall)"
@@ -90,9 +90,9 @@ def _header(lines: list[str], source: str) -> tuple[int, int, int]:
                 problem = f"{key} must be a whole number from 1 to 9999999, not {value!r}"
                 raise MapError(source, number, col, problem)
             sides[key] = int(value)
-            if sides[key] > MAX_SIDE:
+            if sides[key] > MAX_MAP_SIDE:
                 col = lines[index].index(value) + 1
-                problem = f"{key} {value} is more than the {MAX_SIDE} cells a side a run reads"
+                problem = f"{key} {value} is more than the {MAX_MAP_SIDE} cells a side a run reads"
                 raise MapError(source, number, col, problem)
             continue
         if lines[index] and not _BAD.search(lines[index]) and len(sides) == 2:

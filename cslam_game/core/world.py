@@ -15,7 +15,7 @@ from ..errors import MapError
 #: the longest side of a map a run reads (Moving AI's largest benchmark maps are 1024 a
 #: side): memory grows with the cells (~160 bytes a cell in a run), so a larger map is
 #: refused when read, in one line, rather than filling the machine's memory
-MAX_SIDE = 2048
+MAX_MAP_SIDE = 2048
 
 
 @dataclass(frozen=True)

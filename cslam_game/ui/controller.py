@@ -236,7 +236,7 @@ class Controller:
         self._finished_logged = True
         shot = self.snapshot
         if shot.explored:
-            line, colour = f"finished: explored in {shot.step} steps", palette.FINISHED
+            line, colour = f"finished: explored in {counted(shot.step, 'step')}", palette.FINISHED
         elif shot.stalled:
             line = f"stalled at step {shot.step}: no map gains knowledge any more"
             colour = palette.MATCH_WRONG
