@@ -103,3 +103,10 @@ def test_a_window_larger_than_the_map_is_noted(capsys, tmp_path):
     assert "note: WS 4 is larger than the 3x9 map" in err
     code, _, err = run_cli(capsys, "run", "--map", str(thin), "--robots", "2", "--ws", "3")
     assert code == 0 and err == ""
+
+
+def test_an_unknown_option_points_to_the_sub_commands_help(capsys):
+    code, _, err = run_cli(capsys, "run", "--map", "map1", "--bogus", "1")
+    assert code == 2 and err == (
+        "cslam run: error: unrecognized arguments: --bogus 1 (see 'cslam run --help')\n"
+    )

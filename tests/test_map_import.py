@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cslam_game.cli import main
-from cslam_game.core.mapfile import generate_map, load_map, parse_movingai
+from cslam_game.core.mapfile import generate_map, load_map, parse_movingai, resolve_map
 
 SPLIT = (  # three free areas: 5 cells (left), 7 cells (right), 1 cell (bottom)
     "type octile\nheight 6\nwidth 9\nmap\n"
@@ -124,3 +124,11 @@ def test_generate_format_must_agree_with_the_suffix(tmp_path, capsys):
     assert main([*argv, "--out", str(out)]) == 2
     assert "names the text format" in capsys.readouterr().err
     assert not Path(out).exists()
+
+
+def test_import_to_moving_ai_drops_the_start_markers_and_says_so(tmp_path, capsys):
+    out = tmp_path / "demo.map"
+    assert main(["maps", "import", "markers_demo", "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "dropped start markers 1, 2, 3: a *.map has none" in said and "outside" not in said
+    assert load_map(out).free.tolist() == load_map(resolve_map("markers_demo")).free.tolist()

@@ -109,7 +109,7 @@ def test_write_and_load_round_trip(tmp_path):
 
 def test_markers_cannot_be_written():
     world = WorldMap(free=np.array([[False, True, True]]), markers={1: (0, 1)})
-    with pytest.raises(CslamError, match="no start markers"):
+    with pytest.raises(CslamError, match="start markers .* a Moving AI map has none"):
         format_movingai(world)
 
 

@@ -205,6 +205,10 @@ def run_import(args: argparse.Namespace) -> int:
         raise MapError(source, 0, 0, "no free cell: nothing to import")
     kept, regions = largest_region(grid.free)
     markers = {k: cell for k, cell in grid.markers.items() if kept[cell]}
+    dropped = sorted(set(grid.markers) - set(markers))
+    unmarked = sorted(markers) if is_movingai(args.out) else []  # the format has none
+    if unmarked:
+        markers = {}
     world = WorldMap(free=kept, name=args.out.stem, markers=markers)
     total, left = int(grid.free.sum()), world.free_cells
     comment = f"imported from {Path(source).name} by: cslam maps import"
@@ -215,9 +219,10 @@ def run_import(args: argparse.Namespace) -> int:
             f"({total - left} dropped)"
         )
         comment += f"\nkept the largest of {regions} free areas ({left} of {total} free cells)"
-    dropped = sorted(set(grid.markers) - set(markers))
     if dropped:
         note += f"; dropped start markers {', '.join(map(str, dropped))} outside it"
+    if unmarked:
+        note += f"; dropped start markers {', '.join(map(str, unmarked))}: a *.map has none"
     write_map(world, args.out, comment)
     print(f"wrote {args.out}: {describe(world)}{note}")
     return 0

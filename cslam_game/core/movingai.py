@@ -106,7 +106,10 @@ def format_movingai(world: WorldMap, kind: str = "octile") -> str:
     """The Moving AI text of a world ('.' free, '@' wall); it has no start markers."""
     validate_world(world)
     if world.markers:
-        raise CslamError("a Moving AI map has no start markers; write the map as *.txt instead")
+        raise CslamError(
+            f"{world.name} has start markers ({len(world.markers)}) and a Moving AI map has "
+            "none: write it as *.txt, or remove the markers from the map first"
+        )
     h, w = world.shape
     rows = "".join("".join("." if f else "@" for f in row) + "\n" for row in world.free.tolist())
     return f"type {kind}\nheight {h}\nwidth {w}\nmap\n{rows}"
