@@ -2,11 +2,15 @@
 
 pygame cannot write GIFs, so this uses Pillow (installed with matplotlib, a
 project dependency). Each frame is reduced to a 256-colour palette as it
-arrives, so a frame costs one byte a pixel until the file is written.
+arrives and kept compressed (a game frame is mostly the same flat colours: tens of
+kilobytes at 1280x800, where the palette image alone is a megabyte), and frames are
+unpacked one at a time while the file is written, so a long run's GIF does not
+fill the memory.
 """
 
 from __future__ import annotations
 
+import zlib
 from pathlib import Path
 
 import pygame
@@ -22,13 +26,25 @@ class GifRecorder:
             raise CslamError("--record needs Pillow (pip install pillow)") from None
         self.path = Path(path)
         self.frame_ms = frame_ms
-        self.frames: list = []
+        #: per frame: (size, palette, the palette image's pixels compressed)
+        self.frames: list[tuple[tuple[int, int], bytes, bytes]] = []
 
     def add(self, surface: pygame.Surface) -> None:
         from PIL import Image
 
         rgb = Image.frombytes("RGB", surface.get_size(), pygame.image.tobytes(surface, "RGB"))
-        self.frames.append(rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE))
+        frame = rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+        palette = bytes(frame.getpalette() or [])
+        self.frames.append((frame.size, palette, zlib.compress(frame.tobytes(), 1)))
+
+    def frame(self, index: int):
+        """Frame ``index`` as the palette image it was recorded as."""
+        from PIL import Image
+
+        size, palette, pixels = self.frames[index]
+        image = Image.frombytes("P", size, zlib.decompress(pixels))
+        image.putpalette(palette)
+        return image
 
     def save(self) -> None:
         """Write the GIF (looping); the last frame is held longer so the end can be read."""
@@ -36,11 +52,12 @@ class GifRecorder:
             raise CslamError("nothing to record")
         durations = [self.frame_ms] * len(self.frames)
         durations[-1] = max(self.frame_ms, 2000)
+        later = (self.frame(k) for k in range(1, len(self.frames)))  # one at a time
         try:
-            self.frames[0].save(
+            self.frame(0).save(
                 self.path,
                 save_all=True,
-                append_images=self.frames[1:],
+                append_images=later,
                 duration=durations,
                 loop=0,
                 disposal=1,
