@@ -9,7 +9,7 @@ from golden import scenes
 
 from cslam_game.config import SimConfig
 from cslam_game.core.local_map import YELLOW
-from cslam_game.ui import palette, render, sprites
+from cslam_game.ui import hud, palette, render, sprites
 from cslam_game.ui.app import App
 from cslam_game.ui.snapshot import MapView
 
@@ -173,24 +173,35 @@ def test_big_map_with_16_robots_draws_and_marks_every_robot():
 
 
 def test_robots_sharing_a_cell_show_how_many_they_are():
-    """Robots 1 and 2 start on one cell: a badge "2" at its top-right corner; robot 3's
-    cell, alone, has none."""
+    """Robots 1 and 2 start on one cell: robot 2 (drawn on top) keeps its number chip in its
+    colour, and a dark "×2" badge with a light edge joins it on the right; robot 3's cell,
+    alone, has its number and no badge."""
     world = scenes.world()
     free = world.free_list()
     config = SimConfig(map=world, robots=3, starts=(free[0], free[0], free[-1]))
     app = App(config, (900, 600), resizable=False)
     try:
-        surface = app.draw()
+        image = pixels(app.draw())
         rect, tile = app.true_map_geometry()
-        image = pixels(surface)
+        radius = max(4, int(tile * 0.4))
 
-        def badge_pixels(cell):
-            x, y = rect.x + (cell[1] + 1) * tile, rect.y + cell[0] * tile
-            area = image[max(y - 14, 0) : y + 2, x : x + 10].reshape(-1, 3)
-            return (area == palette.OUTLINE[:3]).all(axis=1).sum()
+        def chip(index: int) -> pygame.Rect:  # where draw_robot_number puts the label
+            label = app.text.render(str(index + 1), hud.SMALL)
+            cx, cy = render.cell_centre(app.snapshot.robots[index].pos, tile)
+            return label.get_rect(bottomleft=(rect.x + cx + radius - 1, rect.y + cy - radius + 3))
 
-        assert badge_pixels(free[0]) > 20
-        assert badge_pixels(free[-1]) < badge_pixels(free[0]) / 2
+        def share(box: pygame.Rect, colour) -> float:
+            area = image[box.top : box.bottom, box.left : box.right]
+            return float(np.all(area == colour, axis=2).mean())
+
+        for index in (1, 2):  # the number chips show, in the robots' colours
+            assert share(chip(index), palette.robot_colour(index)) > 0.3
+        for index, badge in ((1, True), (2, False)):
+            box = chip(index)
+            right = pygame.Rect(box.right + 2, box.top - 1, 3 * box.width, box.height + 2)
+            assert (share(right, palette.TEXT) > 0.05) == badge, index  # the light edge
+            assert (share(right, palette.OUTLINE) > 0.3) == badge, index  # the dark chip
+        assert render.count_text(2) == "×2"
     finally:
         app.close()
 

@@ -16,7 +16,7 @@ import pygame
 from ..config import SimConfig
 from ..errors import CslamError
 from ..wording import counted
-from . import controls, hud, inspector_view, layout, palette, panels_view, render
+from . import controls, hud, inspector_view, layout, legend, palette, panels_view, render
 from .controller import Controller
 from .hud import Status, Text
 from .inspector import Inspector
@@ -24,6 +24,9 @@ from .panels_view import Entry, PanelsView
 from .snapshot import Snapshot
 from .truemap_view import TrueMapView
 from .viewport import Viewport
+
+#: log lines the legend leaves room for when it picks its text size
+LOG_KEEP = 5
 
 
 class App(Controller):
@@ -51,6 +54,7 @@ class App(Controller):
         self.help = False
         self.log_rect = pygame.Rect(0, 0, 0, 0)
         self.legend_rect = pygame.Rect(0, 0, 0, 0)
+        self.legend_size = legend.SIZES[0]  #: the legend's text size (``sidebar_rects``)
         self.inspector = Inspector()
         self.viewport = Viewport()  #: the true map's zoom (wheel) and pan (drag)
         self.pair_rects: list[tuple[str, pygame.Rect]] = []
@@ -106,7 +110,9 @@ class App(Controller):
         self.panels_view.draw(target, lay.panels, shot, flashes, refusals)
         self.legend_rect, self.log_rect = self.sidebar_rects(lay)
         if self.legend_rect.height and self.sidebar:
-            hud.draw_legend(target, self.legend_rect, self.text, len(shot.robots))
+            legend.draw(
+                target, self.legend_rect, self.text, len(shot.robots), self.legend_size, self.tiles
+            )
         if self.log_rect.height and self.sidebar:
             lines = self.log.upto(shot.step)
             hud.draw_log(target, self.log_rect, self.text, lines, self.log.scroll)
@@ -127,18 +133,27 @@ class App(Controller):
         return target
 
     def sidebar_rects(self, lay: layout.Layout) -> tuple[pygame.Rect, pygame.Rect]:
-        """The legend and the log below the settings; each empty where it does not fit."""
+        """The legend and the log below the settings; each empty where it does not fit.
+
+        The legend's text is the largest of ``legend.SIZES`` that leaves the log
+        ``LOG_KEEP`` lines, else the smallest that fits (``legend_size`` says which)."""
         side = lay.sidebar.inflate(-2 * layout.GAP, 0)
         top, bottom = self.panel.bottom, lay.status.y - self.text.px(6)
-        need = hud.legend_height(self.text, side.width, len(self.snapshot.robots))
-        legend = pygame.Rect(side.x, top, side.width, 0)
-        if top + need <= bottom:
-            legend.height = need
-            top = legend.bottom + self.text.px(6)
+        robots, gap = len(self.snapshot.robots), self.text.px(6)
+        keep = hud.log_height(self.text, LOG_KEEP)
+        legend_rect = pygame.Rect(side.x, top, side.width, 0)
+        for size in legend.SIZES:
+            need = legend.height(self.text, side.width, robots, size)
+            if top + need + gap + keep <= bottom or (
+                size == legend.SIZES[-1] and top + need <= bottom
+            ):
+                legend_rect.height, self.legend_size = need, size
+                top = legend_rect.bottom + gap
+                break
         log = pygame.Rect(side.x, top, side.width, max(bottom - top, 0))
         if log.height < 3 * self.text.line(hud.SMALL):
             log.height = 0  # not even a title and two lines
-        return legend, log
+        return legend_rect, log
 
     @staticmethod
     def banner_area(lay: layout.Layout) -> pygame.Rect:

@@ -1,4 +1,5 @@
-"""Text on screen: fonts, the status bar, legend, log, help overlay and banner.
+"""Text on screen: fonts, the status bar, log, help overlay, banner and timeline strip
+(the legend is ``legend.py``).
 
 Fonts are pygame's bundled default font (``Font(None, size)``), each size
 created once; rendered strings are cached, since most of them repeat from
@@ -12,7 +13,6 @@ from dataclasses import dataclass
 import pygame
 
 from . import palette
-from .sprites import fill_colour
 
 SMALL, NORMAL, LARGE = 16, 20, 28
 
@@ -190,61 +190,6 @@ def _pairs_text(pairs: list[tuple[str, float | None]]) -> str:
     return "  ".join(shown)
 
 
-LEGEND = (
-    ("unknown", fill_colour(-3)),
-    ("wall", fill_colour(-1)),
-    ("yellow field: free, not visited", fill_colour(-2)),
-    ("visited (value); true map: free", fill_colour(0)),
-    ("matched window, correct merge", palette.MATCH_OK),
-    ("matched window, wrong merge", palette.MATCH_WRONG),
-    ("conflicting cell, refused merge", palette.REFUSED),
-    ("line: robots in comm range", palette.COMM_LINK),
-)
-
-
-def draw_legend(target: pygame.Surface, rect: pygame.Rect, text: Text, robots: int) -> int:
-    """Draw the colour legend from the top of ``rect``; returns the y below it.
-
-    The marks share two lines, so the log below keeps its room in small windows;
-    the merge guard's state is in the status bar, beside what it undid.
-    """
-    row = text.line(SMALL)
-    y = rect.y
-    text.draw(target, "legend", (rect.x, y), SMALL, palette.TEXT_DIM)
-    y += row
-    chip_w, chip_h = text.px(14), max(row - 5, 6)
-    for label, colour in LEGEND:
-        chip = pygame.Rect(rect.x, y + 2, chip_w, chip_h)
-        target.fill(palette.OUTLINE, chip.inflate(2, 2))
-        target.fill(colour, chip)
-        x = chip.right + text.px(6)
-        text.draw(target, text.clipped(label, SMALL, rect.right - x), (x, y), SMALL)
-        y += row
-    for note in ("robots: disc, nose = heading, line = trail,", "X = start, corners = target"):
-        text.draw(target, text.clipped(note, SMALL, rect.width), (rect.x, y), SMALL)
-        y += row
-    x = rect.x
-    for k in range(robots):
-        label = text.render(str(k + 1), SMALL, palette.OUTLINE)
-        chip = pygame.Rect(x, y, max(text.px(16), label.get_width() + 4), row - 2)
-        if chip.right > rect.right:
-            x, y = rect.x, y + row + 1
-            chip.topleft = (x, y)
-        target.fill(palette.robot_colour(k), chip)
-        target.blit(label, label.get_rect(center=chip.center))
-        x = chip.right + 3
-    return y + row + 2
-
-
-def legend_height(text: Text, width: int, robots: int) -> int:
-    """How tall ``draw_legend`` draws (the app leaves it out where it does not fit)."""
-    row = text.line(SMALL)
-    chip = max(text.px(16), text.width("16", SMALL) + 4) + 3
-    per_line = max(1, (width + 3) // chip)
-    chip_rows = -(-robots // per_line)
-    return row * (1 + len(LEGEND) + 2) + chip_rows * (row + 1) + 2
-
-
 def draw_log(
     target: pygame.Surface,
     rect: pygame.Rect,
@@ -256,8 +201,8 @@ def draw_log(
 
     A line too long for the column wraps onto the next (indented), never cut off.
     """
-    row = text.line(SMALL) - 1
-    fit = max(0, (rect.height - row - 1) // row)
+    row, tall = _log_rows(text)
+    fit = max(0, (rect.height - row - 1 - tall) // row + 1)  # the last one stays inside
     wrapped: list[tuple[str, tuple]] = []
     for line, colour in lines:
         for k, part in enumerate(wrap_words(text, line, SMALL, rect.width, text.px(10))):
@@ -269,6 +214,17 @@ def draw_log(
     for line, colour in wrapped[max(0, end - fit) : end] if fit else []:
         text.draw(target, line, (rect.x, y), SMALL, colour)
         y += row
+
+
+def _log_rows(text: Text) -> tuple[int, int]:
+    """The log's row pitch and a drawn line's height (a little taller than the pitch)."""
+    return text.line(SMALL) - 1, text.render("Ag", SMALL).get_height()
+
+
+def log_height(text: Text, lines: int) -> int:
+    """The height ``draw_log`` needs for its title and ``lines`` lines."""
+    row, tall = _log_rows(text)
+    return row + 1 + (lines - 1) * row + tall
 
 
 def wrap_words(text: Text, line: str, size: int, width: int, indent: int = 0) -> list[str]:
@@ -378,6 +334,9 @@ class Timeline:
     pause_at_merge: bool = False
 
 
+TICK_W = 3  #: an event tick's width on the timeline strip (pixels)
+
+
 def timeline_x(rect: pygame.Rect, head: int, step: int) -> int:
     return rect.x + round((rect.width - 1) * step / max(head, 1))
 
@@ -389,12 +348,14 @@ def timeline_step(rect: pygame.Rect, head: int, x: int) -> int:
 
 
 def draw_timeline(target: pygame.Surface, rect: pygame.Rect, t: Timeline) -> None:
-    """Steps 0 to the newest left to right: event ticks, the shown step as a bright bar."""
-    from .timeline import MERGE, UNDO
+    """Steps 0 to the newest left to right: event ticks (``TICK_W`` wide; merges and undos
+    full height, over refusals' half ticks), the shown step as a bright bar."""
+    from .timeline import MERGE, REFUSAL, UNDO
 
     target.fill(palette.BACKGROUND, rect)
     pygame.draw.rect(target, palette.TEXT_DIM, rect, 1)
-    for event in t.events:
+    inner = rect.inflate(-2, 0)  # a tick at step 0 or the head stays off the frame's sides
+    for event in sorted(t.events, key=lambda e: e.kind != REFUSAL):  # merges on top
         x = timeline_x(rect, t.head, event.step)
         if event.kind == MERGE:
             colour = palette.MATCH_OK if event.correct else palette.MATCH_WRONG
@@ -402,7 +363,8 @@ def draw_timeline(target: pygame.Surface, rect: pygame.Rect, t: Timeline) -> Non
             colour = palette.MATCH_WRONG
         else:
             colour = palette.REFUSED
-        top = rect.y + (1 if event.kind == MERGE else rect.height // 2)
-        target.fill(colour, pygame.Rect(x, top, 2, rect.bottom - 1 - top))
+        top = rect.y + (rect.height // 2 if event.kind == REFUSAL else 1)
+        tick = pygame.Rect(x - TICK_W // 2, top, TICK_W, rect.bottom - 1 - top)
+        target.fill(colour, tick.clamp(inner))
     x = timeline_x(rect, t.head, t.shown)
     target.fill(palette.PAUSED, pygame.Rect(x - 1, rect.y - 2, 3, rect.height + 4))

@@ -290,13 +290,24 @@ def draw_target(
 def draw_link(
     surface: pygame.Surface, a: tuple[int, int], b: tuple[int, int], tile: int, offset=(0, 0)
 ) -> None:
-    """A thin line between two robots' cells: they can exchange maps this step.
+    """A line between two robots' cells: they can exchange maps this step.
 
-    Thinner than a trail, so it reads as a connection, not a path.
+    Light with a dark edge, so it shows over walls and floor alike; straight from disc to
+    disc and thinner than a trail, so it reads as a connection, not a path.
     """
     (ax, ay), (bx, by) = cell_centre(a, tile), cell_centre(b, tile)
-    width = max(1, tile // 12)
     start, end = (ax + offset[0], ay + offset[1]), (bx + offset[0], by + offset[1])
+    draw_link_line(surface, start, end, link_width(tile))
+
+
+def link_width(tile: int) -> int:
+    """The link's light core (pixels); a 1-pixel dark edge runs on either side."""
+    return max(2, tile // 12)
+
+
+def draw_link_line(surface: pygame.Surface, start, end, width: int) -> None:
+    """The link's look between two points: a ``width`` light core with a dark edge."""
+    pygame.draw.line(surface, palette.OUTLINE, start, end, width + 2)
     pygame.draw.line(surface, palette.COMM_LINK, start, end, width)
 
 
@@ -344,11 +355,43 @@ def draw_number(
 
 
 def draw_robot_number(
-    surface: pygame.Surface, label: pygame.Surface, cell: tuple[int, int], tile: int, offset
-) -> None:
-    """The robot's number beside its disc (up and right), so robots differ beyond colour."""
+    surface: pygame.Surface,
+    label: pygame.Surface,
+    cell: tuple[int, int],
+    tile: int,
+    offset,
+    colour=palette.OUTLINE,
+) -> pygame.Rect:
+    """The robot's number beside its disc (up and right), so robots differ beyond colour:
+    on a chip in the robot's ``colour`` with a dark edge (the label's ink is chosen by
+    ``palette.ink_on``, so it reads on maroon as on mint). Returns the label's rect."""
     cx, cy = cell_centre(cell, tile)
     radius = max(4, int(tile * 0.4))
     box = label.get_rect(bottomleft=(cx + offset[0] + radius - 1, cy + offset[1] - radius + 3))
-    surface.fill(palette.OUTLINE, box.inflate(2, 0))
+    draw_chip(surface, label, box, colour)
+    return box
+
+
+def draw_chip(surface: pygame.Surface, label: pygame.Surface, box: pygame.Rect, colour) -> None:
+    """``label`` at ``box`` on a chip of ``colour`` one pixel wider, with a dark edge."""
+    surface.fill(palette.OUTLINE, box.inflate(4, 2))
+    surface.fill(colour, box.inflate(2, 0))
     surface.blit(label, box)
+
+
+def count_text(robots: int) -> str:
+    """The shared-cell badge's text: "×2" (a count, never taken for robot 2's number)."""
+    return f"×{robots}"
+
+
+def draw_count_badge(
+    surface: pygame.Surface, label: pygame.Surface, number: pygame.Rect
+) -> pygame.Rect:
+    """How many robots share a cell ("×2"), joined to the right of the number chip of the
+    robot drawn on top (``number``: that label's rect): light ink on a dark chip with a
+    light edge, unlike the robots' coloured chips. Returns the badge label's rect."""
+    box = label.get_rect(midleft=(number.right + 5, number.centery))
+    surface.fill(palette.TEXT, box.inflate(6, 2))
+    surface.fill(palette.OUTLINE, box.inflate(4, 0))
+    surface.blit(label, box)
+    return box

@@ -108,15 +108,27 @@ class TrueMapView:
             cell = robot.true_target()
             if cell is not None and inside(cell, shot.world.shape):
                 render.draw_target(target, cell, tile, palette.robot_colour(robot.index), at)
-        for robot in shot.robots:  # numbers first: a disc is never hidden by a number
-            colour = palette.robot_colour(robot.index)
-            label = self.text.render(str(robot.index + 1), hud.SMALL, colour)
-            render.draw_robot_number(target, label, robot.pos, tile, at)
+        self._draw_numbers(target, shot, tile, at)
         for robot in shot.robots:
             colour = palette.robot_colour(robot.index)
             render.draw_robot(target, robot.pos, tile, colour, robot.true_heading, at)
-        self._draw_shared_cells(target, shot, tile, at)
         target.set_clip(clip)
+
+    def _draw_numbers(self, target: pygame.Surface, shot: Snapshot, tile: int, at) -> None:
+        """Every robot's number chip, before the discs (a disc is never hidden by a number).
+
+        Robots on one cell are drawn in index order, so the last one's disc and number
+        show; its chip then carries a dark "×2" badge: how many stand there.
+        """
+        count = Counter(robot.pos for robot in shot.robots)
+        top = {robot.pos: robot.index for robot in shot.robots}
+        for robot in shot.robots:
+            colour = palette.robot_colour(robot.index)
+            label = self.text.render(str(robot.index + 1), hud.SMALL, palette.ink_on(colour))
+            box = render.draw_robot_number(target, label, robot.pos, tile, at, colour)
+            if count[robot.pos] > 1 and top[robot.pos] == robot.index:
+                badge = self.text.render(render.count_text(count[robot.pos]), hud.SMALL)
+                render.draw_count_badge(target, badge, box)
 
     def number_label(self, shot: Snapshot, event: MergeEvent, colour):
         """The merge's number as a picture (None: not in the snapshot's merges)."""
@@ -124,13 +136,3 @@ class TrueMapView:
 
         number = merge_number(shot, event)
         return None if number is None else self.text.render(f"#{number}", hud.SMALL, colour)
-
-    def _draw_shared_cells(self, target: pygame.Surface, shot: Snapshot, tile: int, at) -> None:
-        """How many robots stand on a cell they share (only the last one drawn shows)."""
-        count = Counter(robot.pos for robot in shot.robots)
-        for (row, col), k in count.items():
-            if k > 1:
-                label = self.text.render(str(k), hud.SMALL)
-                box = label.get_rect(bottomleft=(at[0] + (col + 1) * tile, at[1] + row * tile + 2))
-                target.fill(palette.OUTLINE, box.inflate(4, 0))
-                target.blit(label, box)
