@@ -152,3 +152,48 @@ def kernel(name: str, on: bool):
         kernels._compiled.pop(name, None)
         if saved is not missing:
             kernels._compiled[name] = saved
+
+
+def sweep_in_background(argv: list[str], rows: int = 2, timeout: float = 60):
+    """``cslam ARGV`` (a sweep) in its own process group, once ``rows`` rows of its
+    ``--out``'s results.csv are written (the caller signals it, then reads stderr)."""
+    import os
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[1]
+    results = Path(argv[argv.index("--out") + 1]) / "results.csv"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cslam_game.cli", *argv],
+        env={**os.environ, "PYTHONPATH": str(repo)}, stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE, start_new_session=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if results.exists() and results.read_bytes().count(b"\n") >= rows + 1:  # + header
+            break
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.stderr.read()
+    return proc
+
+
+class FullDisk:
+    """An ``os.write`` whose disk fills after ``room`` bytes: writes what fits, then
+    ENOSPC. ``only``: a part of the file's name; other files write normally."""
+
+    def __init__(self, room: int, only: str | None = None):
+        self.room, self.only = room, only
+
+    def __call__(self, fd: int, data: bytes) -> int:
+        import errno
+        import os
+
+        if self.only is not None and self.only not in os.readlink(f"/proc/self/fd/{fd}"):
+            return os.write(fd, data)
+        if self.room <= 0:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        part = data[: self.room]
+        self.room -= len(part)
+        return os.write(fd, part)

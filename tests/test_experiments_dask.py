@@ -4,16 +4,13 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
-import sys
-import time
-from pathlib import Path
 
 import pytest
 
 from cslam_game.experiments.grid import build_grid
 from cslam_game.experiments.runner import Experiment, run_experiment
 from cslam_game.experiments.store import TIMING_COLUMNS, read_rows
+from tests.helpers import sweep_in_background
 
 pytest.importorskip("distributed", reason="the [cluster] extra (dask.distributed) is not installed")
 
@@ -62,23 +59,12 @@ def test_cli_dask_with_worker_processes(tmp_path, capsys):
 def test_ctrl_c_stops_a_dask_sweep_without_worker_tracebacks(tmp_path):
     """Ctrl-C reaches the whole process group: the workers ignore it, the sweep stops,
     says what it kept (exit 130), and every written row is whole."""
-    repo = Path(__file__).resolve().parents[1]
     out = tmp_path / "out"
+    results = out / "results.csv"
     argv = ["experiment", "sweep", "--maps", "maze61", "--robots", "3", "--runs", "40",
             "--out", str(out), "--no-plots", "--quiet", "--executor", "dask",
             "--jobs", "2"]  # fmt: skip
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "cslam_game.cli", *argv],
-        env={**os.environ, "PYTHONPATH": str(repo)}, stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE, start_new_session=True,
-    )  # fmt: skip
-    results = out / "results.csv"
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and proc.poll() is None:
-        if results.exists() and results.read_bytes().count(b"\n") >= 3:  # header + 2 rows
-            break
-        time.sleep(0.05)
-    assert proc.poll() is None, proc.stderr.read()
+    proc = sweep_in_background(argv, timeout=90)
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal sends Ctrl-C: to every process
     _, err = proc.communicate(timeout=60)
     text = err.decode()

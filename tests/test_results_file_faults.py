@@ -20,6 +20,7 @@ from cslam_game.experiments.store import (
     key_of,
     read_rows,
 )
+from tests import helpers
 from tests.helpers import run_cli
 
 
@@ -123,21 +124,10 @@ def test_a_bad_parameter_in_the_last_row_is_an_interrupted_write(finished, capsy
     assert len(read_rows(results)) == 4
 
 
-class FullDisk:
-    """A writer whose disk fills after ``room`` bytes of results.csv: writes what fits,
-    then ENOSPC."""
-
-    def __init__(self, room: int):
-        self.room = room
-
-    def __call__(self, fd: int, data: bytes) -> int:
-        if "results.csv" not in os.readlink(f"/proc/self/fd/{fd}"):
-            return os.write(fd, data)  # experiment.json: not this disk's
-        if self.room <= 0:
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-        part = data[: self.room]
-        self.room -= len(part)
-        return os.write(fd, part)
+def results_disk(room: int) -> helpers.FullDisk:
+    """A writer whose disk fills after ``room`` bytes of results.csv (experiment.json is
+    not on this disk)."""
+    return helpers.FullDisk(room, only="results.csv")
 
 
 def test_disk_full_is_one_line_and_the_file_resumes_exactly(tmp_path, capsys, monkeypatch):
@@ -147,7 +137,7 @@ def test_disk_full_is_one_line_and_the_file_resumes_exactly(tmp_path, capsys, mo
     header_and_two = b"".join(line + b"\n" for line in whole.split(b"\n")[:3])
     (out / "results.csv").unlink()
     # room for the header, two rows and half of the third
-    monkeypatch.setattr(files, "_write", FullDisk(len(header_and_two) + 40))
+    monkeypatch.setattr(files, "_write", results_disk(len(header_and_two) + 40))
     code, outtext, err = run_cli(capsys, *sweep(out))
     assert code == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert "no space left on device" in err and "its 2 finished runs are kept" in err
@@ -170,7 +160,7 @@ def without_timing_bytes(data):
 
 
 def test_disk_full_while_writing_the_header_leaves_no_file_behind(tmp_path, monkeypatch):
-    monkeypatch.setattr(files, "_write", FullDisk(10))
+    monkeypatch.setattr(files, "_write", results_disk(10))
     path = tmp_path / "results.csv"
     with pytest.raises(store_module.CslamError, match="no space left"):
         ResultStore(path).open()
@@ -303,7 +293,7 @@ def test_a_full_disk_while_repairing_leaves_the_file_as_it_was(finished, capsys,
     lines = lines_of(results)
     results.write_bytes(b"\n".join([*lines[:-1], lines[1], b""]))  # a repeat: a rewrite
     before = results.read_bytes()
-    monkeypatch.setattr(files, "_write", FullDisk(100))
+    monkeypatch.setattr(files, "_write", results_disk(100))
     code, _, err = run_cli(capsys, *sweep(finished, "--resume"))
     assert code == 2 and err.count("\n") == 1 and "no space left on device" in err
     assert results.read_bytes() == before  # old file whole; no temporary left behind

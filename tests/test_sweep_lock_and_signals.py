@@ -13,7 +13,7 @@ from pathlib import Path
 
 from cslam_game.experiments.lock import LOCK_NAME, FolderLock
 from cslam_game.experiments.store import ResultStore, key_of, read_rows
-from tests.helpers import run_cli
+from tests.helpers import run_cli, sweep_in_background
 
 REPO = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(REPO)}
@@ -91,18 +91,7 @@ def alive(pid: int) -> bool:
 def start_sweep(out: Path, runs: int = 10):
     argv = ["experiment", "sweep", "--maps", "maze61", "--robots", "3", "--runs", str(runs),
             "--out", str(out), "--no-plots", "--quiet", "--jobs", "2"]  # fmt: skip
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "cslam_game.cli", *argv],
-        env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
-    )  # fmt: skip
-    results = out / "results.csv"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and proc.poll() is None:
-        if results.exists() and results.read_bytes().count(b"\n") >= 3:  # header + 2 rows
-            break
-        time.sleep(0.02)
-    assert proc.poll() is None, proc.stderr.read()
-    return proc, argv
+    return sweep_in_background(argv), argv
 
 
 def test_kill_9_of_the_parent_takes_the_workers_and_resume_is_exact(tmp_path, capsys):

@@ -4,32 +4,17 @@ maps (``maps generate``/``import``) and an experiment's summary, report and plot
 from __future__ import annotations
 
 import errno
-import os
 
 from cslam_game import files
 from cslam_game.experiments.summary import write_summary
-from tests.helpers import run_cli
-
-
-class FullDiskAfter:
-    """A writer whose disk fills after ``room`` bytes (written bytes go to the file)."""
-
-    def __init__(self, room: int):
-        self.room = room
-
-    def __call__(self, fd: int, data: bytes) -> int:
-        if self.room <= 0:
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-        part = data[: self.room]
-        self.room -= len(part)
-        return os.write(fd, part)
+from tests.helpers import FullDisk, run_cli
 
 
 def test_a_map_replaced_on_a_full_disk_stays_the_old_map(tmp_path, capsys, monkeypatch):
     out = tmp_path / "maze.txt"
     assert run_cli(capsys, "maps", "generate", "--size", "15", "--perfect", "--out", out)[0] == 0
     old = out.read_bytes()
-    monkeypatch.setattr(files, "_write", FullDiskAfter(100))
+    monkeypatch.setattr(files, "_write", FullDisk(100))
     code, _, err = run_cli(
         capsys,
         "maps",
@@ -51,7 +36,7 @@ def test_a_map_replaced_on_a_full_disk_stays_the_old_map(tmp_path, capsys, monke
 def test_a_new_map_on_a_full_disk_leaves_no_file(tmp_path, capsys, monkeypatch):
     source = tmp_path / "in.map"
     source.write_text("type octile\nheight 3\nwidth 4\nmap\n@@@@\n@..@\n@@@@\n")
-    monkeypatch.setattr(files, "_write", FullDiskAfter(5))
+    monkeypatch.setattr(files, "_write", FullDisk(5))
     code, _, err = run_cli(capsys, "maps", "import", source, "--out", tmp_path / "out.txt")
     assert code == 2 and "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.map"]
@@ -60,7 +45,7 @@ def test_a_new_map_on_a_full_disk_leaves_no_file(tmp_path, capsys, monkeypatch):
 def test_a_summary_rewritten_on_a_full_disk_stays_the_old_one(tmp_path, monkeypatch):
     path = tmp_path / "summary.csv"
     path.write_text("the old summary\n")
-    monkeypatch.setattr(files, "_write", FullDiskAfter(3))
+    monkeypatch.setattr(files, "_write", FullDisk(3))
     try:
         write_summary(path, [])
     except OSError as err:
