@@ -103,3 +103,14 @@ def test_while_running_the_verdict_is_refreshed_at_most_once_a_second():
         assert inspector.result(app.snapshot) is not later  # paused: at once
     finally:
         app.close()
+
+
+def test_i_with_every_robot_in_one_map_says_so():
+    app = stepped(SimConfig(map="map1", robots=1, seed=0), 3)
+    try:
+        app.handle_event(key(pygame.K_i))
+        assert app.inspector.pair is None
+        assert app.banner.message == "no pair to inspect: every robot shares one map"
+        assert not app.banner.error
+    finally:
+        app.close()

@@ -123,6 +123,9 @@ def test_pause_at_every_merge_stops_on_each_merge_step():
             app.update(0.1)
             if app.paused:
                 stops.append(app.snapshot.step)
+                assert app.banner.message == (
+                    f"paused at the merge of step {stops[-1]} (M: pause at every merge)"
+                )
                 if len(stops) == 3:
                     break
                 app.toggle_pause()

@@ -343,6 +343,8 @@ class App(Controller):
     def inspect_next(self) -> None:
         """I: the match inspector on the next unmerged pair, best match first."""
         pairs = [(a + 1, b + 1) for (a, b), _ in self.stats.percents(self.snapshot)]
+        if not pairs:
+            self.show_banner("no pair to inspect: every robot shares one map", error=False)
         self.inspector.cycle(pairs)
 
     def escape(self) -> None:

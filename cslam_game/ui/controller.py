@@ -140,6 +140,7 @@ class Controller:
             if event is not None and event.step <= step:
                 self._show_step(event.step)
                 self._halt()
+                self._say_merge_pause(event)
                 return
         self._show_step(step)
 
@@ -169,8 +170,17 @@ class Controller:
             new = [e for e in new if e.kind == MERGE]
         if new and not self.paused:
             self._halt()
+            self._say_merge_pause(new[0])
             if new[0].step < head.step:
                 self.cursor = new[0].step
+
+    def _say_merge_pause(self, event: MergeEvent) -> None:
+        """Why the run stopped, when M stopped it at a merge (a stop asked for by ] needs
+        no word)."""
+        if self.pause_at_merge and event.kind == MERGE:
+            self.show_banner(
+                f"paused at the merge of step {event.step} (M: pause at every merge)", error=False
+            )
 
     def _halt(self) -> None:
         self._stop_at_event = False
