@@ -17,9 +17,29 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-from .config import SimConfig  # noqa: E402
-from .core.result import MergeRecord, RunResult  # noqa: E402
-from .core.simulation import Simulation, simulate  # noqa: E402
-
 __all__ = ["SimConfig", "simulate", "Simulation", "RunResult", "MergeRecord"]
 __version__ = "0.1.0"
+
+#: the public names, imported when first asked for (``entry``: the console scripts
+#: import the package before they can catch a Ctrl-C, so it must import nothing heavy)
+_PUBLIC = {
+    "SimConfig": ".config",
+    "simulate": ".core.simulation",
+    "Simulation": ".core.simulation",
+    "RunResult": ".core.result",
+    "MergeRecord": ".core.result",
+}
+
+
+def __getattr__(name: str):
+    if name not in _PUBLIC:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(_PUBLIC[name], __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_PUBLIC])

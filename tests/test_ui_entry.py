@@ -1,4 +1,4 @@
-"""Entry points: `cslam-game` (ui.app:main), `python -m cslam_game`, headless output, bad input."""
+"""Entry points: `cslam-game` (`entry.game`), `python -m cslam_game`, headless output, bad input."""
 
 from __future__ import annotations
 
@@ -137,7 +137,8 @@ def test_help_lists_the_keys_and_the_run_options():
 
 def test_console_script_is_declared():
     text = (ROOT / "pyproject.toml").read_text()
-    assert 'cslam-game = "cslam_game.ui.app:main"' in text
+    assert 'cslam-game = "cslam_game.entry:game"' in text
+    assert 'cslam = "cslam_game.entry:cslam"' in text
 
 
 def test_console_script_runs_when_installed(tmp_path):

@@ -444,7 +444,7 @@ def comm_text(shot: Snapshot) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``cslam-game`` (the console script names ``ui.app:main``): see ``command.py``."""
+    """``cslam-game`` (the console script, ``entry.game``, calls this): see ``command.py``."""
     from .command import main as command_main
 
     return command_main(argv)
