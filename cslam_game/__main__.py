@@ -7,7 +7,7 @@ import sys
 
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
-from .ui.app import main  # noqa: E402
+from .entry import game  # noqa: E402  (imports the game inside its Ctrl-C handler)
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(game())

@@ -25,7 +25,14 @@ def _write(fd: int, data: bytes) -> int:
 
 
 def replace_file(path: str | os.PathLike[str], data: bytes | str) -> None:
-    """Write ``path`` whole through a temporary file beside it (text as UTF-8)."""
+    """Write ``path`` whole through a temporary file beside it (text as UTF-8).
+
+    What the rename costs, on purpose: the folder must be writable (not only the file);
+    the new file has mode 0644 and replaces a symbolic link at ``path`` rather than
+    writing through it; the temporary name is fixed (``.NAME.tmp``: two commands
+    writing one file at once may collide; a sweep's folder lock keeps sweeps apart);
+    the folder is not flushed, so after a power cut the old file may come back, never
+    half of either."""
     path = Path(path)
     data = data.encode("utf-8") if isinstance(data, str) else data
     tmp = path.with_name(f".{path.name}.tmp")

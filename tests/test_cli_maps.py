@@ -205,3 +205,13 @@ def test_a_reader_that_leaves_early_is_no_error(monkeypatch):
     with contextlib.suppress(BrokenPipeError):  # (what the list left in the buffer)
         gone.close()
     assert (code, err.getvalue()) == (0, "")
+
+
+def test_an_unknown_option_of_a_maps_command_points_to_that_commands_help(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["maps", "generate", "--size", "5", "--perfect", "--bogus"])
+    assert stop.value.code == 2
+    assert capsys.readouterr().err == (
+        "cslam maps generate: error: unrecognized arguments: --bogus "
+        "(see 'cslam maps generate --help')\n"
+    )

@@ -3,17 +3,16 @@ greedy rule of its docstring, recomputed here pick by pick in plain Python."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cslam_game.core import coordination, kernels, planning
+from cslam_game.core import coordination, planning
 from cslam_game.core.coordination import COST_PER_STEP, DISCOUNT_RADIUS, HYSTERESIS
 from cslam_game.core.local_map import UNKNOWN, WALL, YELLOW, LocalMap
 from cslam_game.core.planning import HEADINGS
+from tests.helpers import kernel
 
 
 def assign_by_loops(local: LocalMap, positions, previous):
@@ -77,11 +76,10 @@ def test_the_assignment_is_the_plain_greedy_rule(compiled, seed):
     local, positions, previous = random_group(np.random.default_rng(seed))
     expected = assign_by_loops(local, positions, previous)
     old = planning.KERNEL_MIN
-    planning.KERNEL_MIN = 0 if compiled else math.inf
+    planning.KERNEL_MIN = 0  # the kernel even on small maps, when it is on
     try:
-        if compiled and kernels.compiled("bfs_to_yellow") is None:
-            kernels._compiled["bfs_to_yellow"] = kernels.bfs_to_yellow_py  # numba missing
-        assert coordination.assign_targets(local, positions, previous) == expected
+        with kernel("bfs_to_yellow", on=compiled):
+            assert coordination.assign_targets(local, positions, previous) == expected
     finally:
         planning.KERNEL_MIN = old
 

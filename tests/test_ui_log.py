@@ -103,9 +103,7 @@ def test_a_look_into_the_past_says_when_older_lines_were_let_go():
         log.add_refusal(f"line {k}", palette.REFUSED, step=k)
     assert log.dropped == 7 and len(log) == gamelog.LOG_LINES
     older = log.upto(3)  # every line of steps up to 3 is gone: the note, not an empty log
-    assert older == [
-        (f"(7 older lines not kept: the log holds {gamelog.LOG_LINES})", palette.TEXT_DIM)
-    ]
+    assert older == [("(7 older lines not kept: refusals go first, merges stay)", palette.TEXT_DIM)]
     assert [t for t, _ in log.upto(10)][1:] == ["line 7", "line 8", "line 9", "line 10"]
 
 

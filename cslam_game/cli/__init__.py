@@ -22,16 +22,26 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for module in COMMANDS:
         module.add_parser(sub)
-    parser.set_defaults(commands=sub.choices)  # (each sub-command's parser, by name)
+    _know_yourself(parser)
     return parser
+
+
+def _know_yourself(parser: argparse.ArgumentParser) -> None:
+    """Each parser, down to ``maps generate``, sets ``args.parser`` to itself (the one a
+    command line reaches last wins), so an unknown option is reported by the command it
+    was given to, pointing at that command's --help."""
+    parser.set_defaults(parser=parser)
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for child in action.choices.values():
+                _know_yourself(child)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
     if extra:  # the sub-command's own error, pointing at its own --help
-        command = args.commands.get(args.command, parser)
-        command.error(f"unrecognized arguments: {' '.join(extra)}")
+        args.parser.error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         return int(args.func(args) or 0)
     except CslamError as err:

@@ -114,12 +114,18 @@ def placements(
     return found, best
 
 
+#: shifts ``ShiftBounds.placed_elsewhere`` turns into frame offsets at a time
+PLACED_CHUNK = 16
+
+
 class ShiftBounds:
     """Per shift of B onto A: the walls on free cells and the bound on agreement
     (``shift_bounds``), made once for every question a verdict asks of the pair, with
     each exact count kept."""
 
-    def __init__(self, a: LocalMap, b: LocalMap, sa=None, sb=None):
+    def __init__(
+        self, a: LocalMap, b: LocalMap, sa: Spectra | None = None, sb: Spectra | None = None
+    ):
         if sa is None or sb is None:
             shape = correlation_shape(a.shape, b.shape)
             sa, sb = Spectra(a, shape), Spectra(b, shape)
@@ -170,7 +176,8 @@ class ShiftBounds:
         counted most promising first and the first one settles it (in an open room
         hundreds of shifts reach the floor: counting them all was 60 % of a run)."""
         if self._ranked is None:
-            self._ranked = self._reaching(-np.inf)[0], np.sort(-self.bound[self.open])
+            at, _ = self._reaching(-np.inf)
+            self._ranked = at, -self.bound.ravel()[at]  # (negated: ascending, for searchsorted)
         at, bounds = self._ranked
         reach = int(np.searchsorted(bounds, -floor, side="right"))  # bounds >= floor
         for k in range(reach):
@@ -180,10 +187,6 @@ class ShiftBounds:
             if o != offset and self.agreement(o) >= floor:
                 return True
         return False
-
-
-#: shifts ``placed_elsewhere`` turns into frame offsets at a time
-PLACED_CHUNK = 16
 
 
 class Spectra:

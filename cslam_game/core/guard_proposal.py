@@ -72,6 +72,9 @@ class GuardProposer:
             sim.config.guard_overlap, self._rivals(ga.map, gb.map, turn), self._known(key),
             others=others, spectra=self.spectra, waits=self._waits(ga, gb, b_map, turn),
         )  # fmt: skip
+        # (a waiting verdict asked no family and replays while both maps keep their
+        # versions: its answer, no merge, holds as long, since the placement's agreeing
+        # cells, and so its bits, change only with the maps)
         self.verdicts[key] = (stamp, self.family_epoch if asked else None, verdict)
         return self._accepted(ga, gb, b_map, turn, verdict)
 

@@ -153,7 +153,7 @@ def more_refused_line(step: int, count: int) -> str:
 
 
 def dropped_line(count: int) -> str:
-    return f"({counted(count, 'older line')} not kept: the log holds {LOG_LINES})"
+    return f"({counted(count, 'older line')} not kept: refusals go first, merges stay)"
 
 
 def refusal_line(rec: RefusalRecord) -> tuple[str, Colour]:

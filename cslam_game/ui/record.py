@@ -2,10 +2,10 @@
 
 pygame cannot write GIFs, so this uses Pillow (installed with matplotlib, a
 project dependency). Each frame is reduced to a 256-colour palette as it
-arrives and kept compressed (a game frame is mostly the same flat colours: tens of
-kilobytes at 1280x800, where the palette image alone is a megabyte), and frames are
-unpacked one at a time while the file is written, so a long run's GIF does not
-fill the memory.
+arrives and kept compressed while the run goes on (a game frame is mostly the same
+flat colours: tens of kilobytes at 1280x800, where the palette image is a megabyte).
+Pillow holds every frame unpacked again while it writes the file (about a megabyte a
+frame at 1280x800), so a long run is still best recorded at a smaller ``--size``.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ class GifRecorder:
             raise CslamError("nothing to record")
         durations = [self.frame_ms] * len(self.frames)
         durations[-1] = max(self.frame_ms, 2000)
-        later = (self.frame(k) for k in range(1, len(self.frames)))  # one at a time
+        later = (self.frame(k) for k in range(1, len(self.frames)))
         try:
             self.frame(0).save(
                 self.path,
