@@ -3,11 +3,13 @@ counts, and the ambiguity test finds the rival those counts give."""
 
 from __future__ import annotations
 
+from unittest import mock
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cslam_game.core import guard
+from cslam_game.core import family_rival, guard
 from cslam_game.core.guard import overlap_evidence
 from cslam_game.core.local_map import UNKNOWN, WALL, LocalMap
 from cslam_game.core.merging import AGREES, CONFLICTS, pair_codes
@@ -76,14 +78,20 @@ def test_the_ambiguity_tests_rival_is_the_best_other_clean_translation(ga, gb, o
     again and again of one pair (one verdict's candidates), with the bounds made once."""
     a, b = LocalMap(ga, origin), LocalMap(gb, (0, 0))
     clean = offsets_of(guard._clean(a, b), a, b)
-    rivalled, kept = None, []
-    for _ in range(3):
-        offset = data.draw(st.sampled_from(sorted(clean)))
-        floor = data.draw(st.floats(0.5, 12))
-        expected = any(v >= floor for o, v in clean.items() if o != offset)
-        rivalled = rivalled or guard._rivalled(a, b, guard.SpectraCache(), kept)
-        assert rivalled(offset, floor) == expected
-        assert len(kept) == 1
+    made = []
+
+    def counted(*args):
+        made.append(1)
+        return family_rival.ShiftBounds(*args)
+
+    with mock.patch.object(guard, "ShiftBounds", counted):
+        rivalled = guard._rivalled(a, b, guard.SpectraCache())
+        for _ in range(3):
+            offset = data.draw(st.sampled_from(sorted(clean)))
+            floor = data.draw(st.floats(0.5, 12))
+            expected = any(v >= floor for o, v in clean.items() if o != offset)
+            assert rivalled(offset, floor) == expected
+            assert made == [1]  # the bounds made once for all the questions
 
 
 @settings(max_examples=40, deadline=None)

@@ -96,7 +96,7 @@ def choose(
     first = None
     need = max(min_overlap * ws * ws, 1)
     ranked = candidates(pairs)
-    rivalled = _rivalled(a, b, spectra, [])
+    rivalled = _rivalled(a, b, spectra)
     for k, agree in _counted(a, b, ranked, _unsettled(ranked, conflicting)):
         row = ranked[k].tolist()
         offset = (row[0] - row[2], row[1] - row[3])
@@ -265,12 +265,13 @@ def best_clean(a: LocalMap, b: LocalMap) -> int:
     return int(_clean(a, b).max())
 
 
-def _rivalled(a: LocalMap, b: LocalMap, spectra: SpectraCache, kept: list):
+def _rivalled(a: LocalMap, b: LocalMap, spectra: SpectraCache):
     """``rivalled(offset, floor)``: does a conflict-free translation of B onto A other
     than ``offset`` agree on at least ``floor`` cells? Exact: ``family_rival.ShiftBounds``
-    bounds every translation from three planes per map (made once for all the verdict's
-    candidates, kept in ``kept``; the maps' transforms in ``spectra`` for the pass) and
-    counts only the shifts its bounds leave."""
+    bounds every translation from three planes per map (made at the first question and
+    kept for all the verdict's candidates; the maps' transforms in ``spectra`` for the
+    pass) and counts only the shifts its bounds leave."""
+    kept: list[ShiftBounds] = []
 
     def rivalled(offset, floor: float) -> bool:
         if not kept:

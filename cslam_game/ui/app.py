@@ -133,23 +133,18 @@ class App(Controller):
         return target
 
     def sidebar_rects(self, lay: layout.Layout) -> tuple[pygame.Rect, pygame.Rect]:
-        """The legend and the log below the settings; each empty where it does not fit.
-
-        The legend's text is the largest of ``legend.SIZES`` that leaves the log
-        ``LOG_KEEP`` lines, else the smallest that fits (``legend_size`` says which)."""
+        """The legend and the log below the settings; each empty where it does not fit
+        (the legend's text size: ``legend.fit``, kept in ``legend_size``)."""
         side = lay.sidebar.inflate(-2 * layout.GAP, 0)
         top, bottom = self.panel.bottom, lay.status.y - self.text.px(6)
-        robots, gap = len(self.snapshot.robots), self.text.px(6)
-        keep = hud.log_height(self.text, LOG_KEEP)
+        gap = self.text.px(6)
+        room, keep = bottom - top, gap + hud.log_height(self.text, LOG_KEEP)
+        robots = len(self.snapshot.robots)
         legend_rect = pygame.Rect(side.x, top, side.width, 0)
-        for size in legend.SIZES:
-            need = legend.height(self.text, side.width, robots, size)
-            if top + need + gap + keep <= bottom or (
-                size == legend.SIZES[-1] and top + need <= bottom
-            ):
-                legend_rect.height, self.legend_size = need, size
-                top = legend_rect.bottom + gap
-                break
+        fitted = legend.fit(self.text, side.width, robots, room, keep)
+        if fitted is not None:
+            self.legend_size, legend_rect.height = fitted
+            top = legend_rect.bottom + gap
         log = pygame.Rect(side.x, top, side.width, max(bottom - top, 0))
         if log.height < 3 * self.text.line(hud.SMALL):
             log.height = 0  # not even a title and two lines

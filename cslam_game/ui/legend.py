@@ -100,6 +100,17 @@ def height(text: hud.Text, width: int, robots: int, size: int) -> int:
     return bottom
 
 
+def fit(text: hud.Text, width: int, robots: int, room: int, keep: int) -> tuple[int, int] | None:
+    """(text size, height) of the legend in ``room`` pixels: the largest of ``SIZES``
+    that leaves ``keep`` pixels below it (for the log), else the smallest that fits at
+    all; None when not even that fits."""
+    for size in SIZES:
+        need = height(text, width, robots, size)
+        if need + keep <= room or (size == SIZES[-1] and need <= room):
+            return size, need
+    return None
+
+
 def draw(
     target: pygame.Surface,
     rect: pygame.Rect,
