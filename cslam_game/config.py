@@ -130,6 +130,7 @@ class SimConfig:
                 f"{counted(self.robots, 'robot')} do not fit on {world.name}: it has "
                 f"{counted(world.free_cells, 'free cell')}"
             )
+        self._check_window_memory(world)
         for number, (row, col) in enumerate(self.starts or (), start=1):
             h, w = world.shape
             if not (0 <= row < h and 0 <= col < w):
@@ -141,6 +142,29 @@ class SimConfig:
                     f"start {row},{col} of robot {number} is on a wall of {world.name}"
                 )
         return world
+
+    def _check_window_memory(self, world: WorldMap) -> None:
+        """Refuse a WS whose windows, for one map as large as the world, would not fit in
+        ``MAX_MAP_WINDOW_BYTES``, and name the largest WS below it that does."""
+        from .core.window_table import MAX_MAP_WINDOW_BYTES, window_bytes
+
+        turns = 4 if self.headings == "random" else 1
+        shape = (world.shape[0] + 2, world.shape[1] + 2)  # a map holds the border walls too
+        need = window_bytes(shape, self.ws, turns)
+        if need <= MAX_MAP_WINDOW_BYTES:
+            return
+        fits = next(
+            (ws for ws in range(self.ws - 1, 1, -1)
+             if window_bytes(shape, ws, turns) <= MAX_MAP_WINDOW_BYTES),
+            None,
+        )  # fmt: skip
+        h, w = world.shape
+        raise ConfigError(
+            f"WS {self.ws} on {world.name} ({h}x{w}): a map's windows would take about "
+            f"{need / 2**30:.1f} GB, more than the {MAX_MAP_WINDOW_BYTES >> 30} GB allowed"
+            + (f"; WS {fits} or less fits" if fits else "")
+            + (" (random headings keep four turns of each window)" if turns > 1 else "")
+        )
 
     def field_names(self) -> list[str]:
         return [f.name for f in fields(self)]

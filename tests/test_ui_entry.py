@@ -114,6 +114,27 @@ def test_unwritable_output_exits_2_before_running(
     assert code == 2 and message in err and "Traceback" not in err
 
 
+@pytest.mark.parametrize("option, name", [("--screenshot", "shot.png"), ("--record", "run.gif")])
+def test_an_existing_output_is_kept_without_force(tmp_path, capsys, monkeypatch, option, name):
+    """A rerun must not lose an earlier shot or recording unless the user says so."""
+    out = tmp_path / name
+    out.write_bytes(b"earlier")
+    monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))
+    code = main(["--headless", "--steps", "1", option, str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "exists; add --force to overwrite it" in err and option in err
+    assert out.read_bytes() == b"earlier"
+
+
+def test_force_overwrites_an_existing_screenshot(tmp_path):
+    out = tmp_path / "shot.png"
+    out.write_bytes(b"earlier")
+    args = ["--headless", "--steps", "1", "--screenshot", str(out), "--size", "640x400"]
+    assert main([*args, "--force"]) == 0
+    assert pygame.image.load(str(out)).get_size() == (640, 400)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["shot.png"]  # no temporary left
+
+
 @pytest.mark.parametrize("args", [["--frame-ms", "0"], ["--frame-ms", "-5"], ["--fps", "-1"]])
 def test_bad_frame_times_exit_2(capsys, monkeypatch, args):
     monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))

@@ -1,40 +1,126 @@
-"""The GIF recorder keeps frames compressed and writes them back exactly."""
+"""The GIF recorder writes each frame as it comes and the file shows them back exactly."""
 
 from __future__ import annotations
 
 import os
+import tracemalloc
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
 import numpy as np  # noqa: E402
 import pygame  # noqa: E402
+import pytest  # noqa: E402
 
-from cslam_game.ui.record import GifRecorder  # noqa: E402
+from cslam_game.errors import CslamError  # noqa: E402
+from cslam_game.ui.record import LAST_FRAME_MS, GifRecorder  # noqa: E402
 
 
-def flat_frame(seed: int) -> pygame.Surface:
+def flat_frame(seed: int, size=(320, 200)) -> pygame.Surface:
     """A game-like frame: a few flat colours in blocks."""
     rng = np.random.default_rng(seed)
     colours = rng.integers(0, 256, (6, 3))
-    blocks = rng.integers(0, 6, (20, 32))
-    pixels = colours[np.kron(blocks, np.ones((10, 10), int))]  # 200 x 320 x 3
+    blocks = rng.integers(0, 6, (size[1] // 10, size[0] // 10))
+    pixels = colours[np.kron(blocks, np.ones((10, 10), int))]  # h x w x 3
     return pygame.surfarray.make_surface(pixels.transpose(1, 0, 2).astype(np.uint8))
 
 
-def test_frames_come_back_as_recorded_and_are_kept_small(tmp_path):
+def touched(surface: pygame.Surface, seed: int) -> pygame.Surface:
+    """The frame with one small block recoloured (a robot moved)."""
+    out = surface.copy()
+    x, y = (int(v) for v in np.random.default_rng(seed).integers(0, 18, 2) * 10)
+    was = out.get_at((x, y))
+    out.fill((255 - was.r, 255 - was.g, 255 - was.b), pygame.Rect(x, y, 10, 10))
+    return out
+
+
+def pixels_of(surface: pygame.Surface) -> np.ndarray:
+    return pygame.surfarray.array3d(surface).transpose(1, 0, 2)
+
+
+def frames_read(path) -> list[tuple[np.ndarray, int]]:
+    """Every frame of a GIF as a viewer shows it (the canvas so far), and its duration."""
     from PIL import Image
 
+    out = []
+    with Image.open(path) as gif:
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            out.append((np.asarray(gif.convert("RGB")), gif.info["duration"]))
+    return out
+
+
+def test_frames_come_back_as_recorded(tmp_path):
     recorder = GifRecorder(tmp_path / "run.gif", frame_ms=100)
-    surfaces = [flat_frame(seed) for seed in range(4)]
+    surfaces = [flat_frame(0)]
+    for seed in range(1, 6):  # small changes (a rectangle each) and whole new pictures
+        surfaces.append(touched(surfaces[-1], seed) if seed % 2 else flat_frame(seed))
     for surface in surfaces:
         recorder.add(surface)
-    kept = sum(len(pixels) for _, _, pixels in recorder.frames)
-    assert kept < 4 * 320 * 200 // 10  # flat colours: a tenth of a byte a pixel or less
     recorder.save()
-    with Image.open(tmp_path / "run.gif") as gif:
-        assert gif.n_frames == 4
-        for k, surface in enumerate(surfaces):
-            gif.seek(k)
-            got = np.asarray(gif.convert("RGB"))
-            want = pygame.surfarray.array3d(surface).transpose(1, 0, 2)
-            assert np.array_equal(got, want)
+    got = frames_read(tmp_path / "run.gif")
+    assert len(got) == len(surfaces) == recorder.count
+    for (image, _), surface in zip(got, surfaces):
+        assert np.array_equal(image, pixels_of(surface))
+    assert [d for _, d in got] == [100] * 5 + [LAST_FRAME_MS]
+    assert not (tmp_path / ".run.gif.tmp").exists()
+
+
+def test_a_repeated_picture_lengthens_the_frame_before(tmp_path):
+    recorder = GifRecorder(tmp_path / "run.gif", frame_ms=100)
+    a, b = flat_frame(1), flat_frame(2)
+    for surface in (a, a, a, b, b):
+        recorder.add(surface)
+    recorder.save()
+    got = frames_read(tmp_path / "run.gif")
+    assert recorder.count == 5 and len(got) == 2
+    assert got[0][1] == 300 and got[1][1] == max(200, LAST_FRAME_MS)
+    assert np.array_equal(got[1][0], pixels_of(b))
+
+
+def test_a_changed_rectangle_is_all_a_frame_stores(tmp_path):
+    """A robot's move costs its rectangle, not the frame: the file grows by far less
+    than a whole new frame costs."""
+    base = flat_frame(3, (640, 400))
+    whole, moves = GifRecorder(tmp_path / "whole.gif"), GifRecorder(tmp_path / "moves.gif")
+    for seed in range(4, 14):
+        whole.add(flat_frame(seed, (640, 400)))
+        moves.add(base if seed == 4 else touched(base, seed))
+    whole.save()
+    moves.save()
+    assert (tmp_path / "moves.gif").stat().st_size < (tmp_path / "whole.gif").stat().st_size / 5
+
+
+def test_memory_stays_one_frame_however_long_the_recording(tmp_path):
+    """Pillow's own writer held every frame until the end (~1 MB a frame at 1280x800)."""
+
+    def peak(frames: int) -> int:
+        recorder = GifRecorder(tmp_path / f"{frames}.gif")
+        surfaces = [flat_frame(seed, (640, 400)) for seed in range(3)]
+        tracemalloc.start()
+        for k in range(frames):
+            recorder.add(surfaces[k % 3])
+        recorder.save()
+        top = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        return top
+
+    short, long = peak(6), peak(60)
+    # 54 more frames of 0.25 MB each would be 14 MB; what varies is garbage (Pillow makes a
+    # class per frame written) waiting for the cyclic collector
+    assert long < short + 4_000_000
+
+
+def test_a_stopped_recording_leaves_the_old_file_and_no_part(tmp_path):
+    out = tmp_path / "run.gif"
+    out.write_bytes(b"old")
+    recorder = GifRecorder(out)
+    recorder.add(flat_frame(1))
+    recorder.add(flat_frame(2))  # the first frame is on disk under the temporary name
+    assert (tmp_path / ".run.gif.tmp").exists()
+    recorder.discard()
+    assert out.read_bytes() == b"old" and sorted(os.listdir(tmp_path)) == ["run.gif"]
+
+
+def test_nothing_recorded_is_an_error(tmp_path):
+    with pytest.raises(CslamError, match="nothing to record"):
+        GifRecorder(tmp_path / "run.gif").save()

@@ -20,6 +20,12 @@ import numpy as np
 from .local_map import WALL, LocalMap
 from .matching import Windows, box_sums, candidate_windows, pack_bits, window_offsets
 
+#: bytes one map's windows may take at most (``window_bytes``); a run whose world-sized
+#: map would need more is refused before it starts (``SimConfig.check_world``): the
+#: windows grow with the map times WS², so a large WS on a large map would otherwise
+#: run until the machine ran out of memory (WS 64 on a 2048x2048 map: ~40 GB a map)
+MAX_MAP_WINDOW_BYTES = 2 << 30
+
 #: below this many window positions a map's windows are gathered afresh each version:
 #: fewer numpy calls than keeping rows in place (measured crossover: 24x24-32x32 maps)
 TABLE_MIN = 600
@@ -138,6 +144,18 @@ def touched_windows(local: LocalMap, cursor: int, old_bounds, ws: int) -> np.nda
         r, c = row + o_r, col + o_c
         touched[max(r - ws + 1, 0) : r + 1, max(c - ws + 1, 0) : c + 1] = True
     return touched
+
+
+def window_bytes(shape: tuple[int, int], ws: int, turns: int = 1) -> int:
+    """Bytes the windows of a map of ``shape`` hold at WS ``ws``: the table's row per
+    window position (cells, packed bits, informed count), the current version's
+    candidate list (as much again, with corners), and with ``turns`` > 1 its stack of
+    turned windows (cells and corners per turn). Every position counted: late in a
+    run nearly every window holds enough informative cells to be a candidate."""
+    positions = max(shape[0] - ws + 1, 0) * max(shape[1] - ws + 1, 0)
+    row = ws * ws + 8 * _words(ws) + 8
+    stacked = turns * (ws * ws + 16) if turns > 1 else 0
+    return positions * (2 * row + 16 + stacked)
 
 
 def _words(ws: int) -> int:

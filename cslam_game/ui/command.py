@@ -48,6 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--record", metavar="GIF", help="headless: save an animated GIF, one frame per step"
     )
     g.add_argument(
+        "--force", action="store_true", help="overwrite --screenshot / --record if they exist"
+    )
+    g.add_argument(
         "--frame-ms", type=int, default=200, help="GIF frame duration in ms, >= 10 (default 200)"
     )
     g.add_argument(
@@ -94,19 +97,25 @@ def check_window_options(args: argparse.Namespace) -> None:
         ("--record", args.record, (".gif",)),
     ):
         if path is not None:
-            check_output_file(option, Path(path), suffixes)
+            check_output_file(option, Path(path), suffixes, args.force)
 
 
-def check_output_file(option: str, path: Path, suffixes: tuple[str, ...]) -> None:
+def check_output_file(
+    option: str, path: Path, suffixes: tuple[str, ...], force: bool = False
+) -> None:
     """The checks every output path gets (``cli.paths``), then the game's own: an image
-    suffix pygame writes, a folder that exists, and a real write probe (as root,
-    ``os.access`` says yes even where the kernel refuses, /proc for one)."""
+    suffix pygame writes, a folder that exists, no file there unless ``force`` (like
+    ``cslam maps``' outputs: a shot or recording made earlier is not lost to a rerun),
+    and a real write probe (as root, ``os.access`` says yes even where the kernel
+    refuses, /proc for one)."""
     check_out_file(path, option)
     if path.suffix.lower() not in suffixes:
         raise CslamError(f"{option} {path}: the file name must end in {' or '.join(suffixes)}")
     if not path.parent.is_dir():
         raise CslamError(f"{option} {path}: folder {path.parent} does not exist")
     existed = path.exists()
+    if existed and not force:
+        raise CslamError(f"{option} {path}: exists; add --force to overwrite it")
     try:
         with open(path, "ab"):
             pass

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+from pathlib import Path
 
 import pygame
 
@@ -135,7 +136,7 @@ def run_headless(
             print(f"wrote {screenshot} (step {app.snapshot.step}, {app.state_word()})")
         if recorder:
             recorder.save()
-            print(f"wrote {record} ({len(recorder.frames)} frames)")
+            print(f"wrote {record} ({recorder.count} frames)")
         if not screenshot and not record:
             print(
                 f"step {app.snapshot.step}, {app.state_word()}; "
@@ -146,6 +147,8 @@ def run_headless(
         return 143
     finally:
         signal.signal(signal.SIGTERM, stop)
+        if recorder:
+            recorder.discard()  # (after ``save`` nothing is left to drop)
         app.close()
         pygame.quit()
     return 0
@@ -160,7 +163,14 @@ def _terminate(signum, frame) -> None:
 
 
 def save_png(surface: pygame.Surface, path: str) -> None:
+    """Save under a temporary name beside ``path`` (its suffix kept: pygame picks the
+    format by it), then rename: a full disk never leaves half an image, nor loses the
+    one ``--force`` was replacing."""
+    target = Path(path)
+    tmp = target.with_name(f".{target.stem}.tmp{target.suffix}")
     try:
-        pygame.image.save(surface, path)
+        pygame.image.save(surface, str(tmp))
+        os.replace(tmp, target)
     except (pygame.error, OSError) as err:
+        tmp.unlink(missing_ok=True)
         raise CslamError(f"cannot write {path}: {err}") from None

@@ -1,21 +1,35 @@
-"""Animated GIF of a run, one frame per step.
+"""Animated GIF of a run, one frame per step, written as the run goes on.
 
 pygame cannot write GIFs, so this uses Pillow (installed with matplotlib, a
-project dependency). Each frame is reduced to a 256-colour palette as it
-arrives and kept compressed while the run goes on (a game frame is mostly the same
-flat colours: tens of kilobytes at 1280x800, where the palette image is a megabyte).
-Pillow holds every frame unpacked again while it writes the file (about a megabyte a
-frame at 1280x800), so a long run is still best recorded at a smaller ``--size``.
+project dependency). Pillow's own multi-frame writer holds every frame until it
+writes the file (about a megabyte a frame at 1280x800), so a long recording grew
+without bound; here each frame is written when the next one arrives, with
+Pillow's frame encoder (``GifImagePlugin.getheader``/``getdata``), and memory
+stays one frame whatever the length. As Pillow does, a frame stores only the
+rectangle that changed since the one before (the rest stays on the canvas),
+with the pixels inside it that did not change transparent; a frame equal to the
+one before lengthens it instead, and each frame carries its own palette.
+
+The file is written beside the target under a temporary name and renamed over
+it only when the run ends, so an interrupted recording never leaves half a GIF
+(nor destroys the old one).
 """
 
 from __future__ import annotations
 
-import zlib
+import os
 from pathlib import Path
 
+import numpy as np
 import pygame
 
 from ..errors import CslamError
+
+#: the last frame is held at least this long, so the end can be read
+LAST_FRAME_MS = 2000
+#: the palette index of "as in the frame before" (transparent); a frame's colours are
+#: the other 255
+UNCHANGED = 255
 
 
 class GifRecorder:
@@ -26,43 +40,102 @@ class GifRecorder:
             raise CslamError("--record needs Pillow (pip install pillow)") from None
         self.path = Path(path)
         self.frame_ms = frame_ms
-        #: per frame: (size, palette, the palette image's pixels compressed)
-        self.frames: list[tuple[tuple[int, int], bytes, bytes]] = []
+        self.count = 0  #: frames added
+        self._tmp = self.path.with_name(f".{self.path.name}.tmp")
+        self._file = None
+        self._previous: np.ndarray | None = None  #: the last frame's pixels (h, w), RGBX
+        #: the last frame, not yet written (its duration grows while frames repeat it)
+        self._pending: list | None = None
 
     def add(self, surface: pygame.Surface) -> None:
-        from PIL import Image
-
-        rgb = Image.frombytes("RGB", surface.get_size(), pygame.image.tobytes(surface, "RGB"))
-        frame = rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE)
-        palette = bytes(frame.getpalette() or [])
-        self.frames.append((frame.size, palette, zlib.compress(frame.tobytes(), 1)))
-
-    def frame(self, index: int):
-        """Frame ``index`` as the palette image it was recorded as."""
-        from PIL import Image
-
-        size, palette, pixels = self.frames[index]
-        image = Image.frombytes("P", size, zlib.decompress(pixels))
-        image.putpalette(palette)
-        return image
+        w, h = surface.get_size()  # one 32-bit word a pixel: a pixel compares in one
+        pixels = np.frombuffer(pygame.image.tobytes(surface, "RGBX"), np.uint32).reshape(h, w)
+        box = _changed_box(self._previous, pixels)
+        self.count += 1
+        if box is None:  # the same picture: show the last frame longer
+            self._pending[2] += self.frame_ms
+            return
+        self._write_pending()
+        image = _palette_image(pixels, box, self._previous)
+        self._previous = pixels
+        self._pending = [image, box[:2], self.frame_ms]
 
     def save(self) -> None:
-        """Write the GIF (looping); the last frame is held longer so the end can be read."""
-        if not self.frames:
+        """Write the last frame, then put the file in place (the loop runs forever)."""
+        if self._pending is None:
             raise CslamError("nothing to record")
-        durations = [self.frame_ms] * len(self.frames)
-        durations[-1] = max(self.frame_ms, 2000)
-        later = (self.frame(k) for k in range(1, len(self.frames)))
+        self._pending[2] = max(self._pending[2], LAST_FRAME_MS)
+        self._write_pending()
+        self._guarded(self._finish)
+
+    def discard(self) -> None:
+        """Drop what was written (a stopped run saves nothing)."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+        self._tmp.unlink(missing_ok=True)
+
+    def _write_pending(self) -> None:
+        if self._pending is not None:
+            self._guarded(self._write_frame, *self._pending)
+            self._pending = None
+
+    def _write_frame(self, image, offset: tuple[int, int], duration: int) -> None:
+        from PIL import GifImagePlugin
+
+        params = {"duration": duration, "disposal": 1}
+        if self._file is None:  # the first frame: the file's header, its palette global
+            self._file = open(self._tmp, "wb")
+            header, _ = GifImagePlugin.getheader(image, info={"loop": 0})
+            self._file.writelines(header)
+        else:
+            params.update(include_color_table=True, transparency=UNCHANGED)
+        self._file.writelines(GifImagePlugin.getdata(image, offset, **params))
+
+    def _finish(self) -> None:
+        self._file.write(b";")  # the GIF trailer
+        self._file.flush()
+        os.fsync(self._file.fileno())
+        self._file.close()
+        self._file = None
+        os.replace(self._tmp, self.path)
+
+    def _guarded(self, write, *args) -> None:
         try:
-            self.frame(0).save(
-                self.path,
-                save_all=True,
-                append_images=later,
-                duration=durations,
-                loop=0,
-                disposal=1,
-            )
-        except (OSError, ValueError) as err:  # ValueError: a name Pillow has no format for
-            raise CslamError(
-                f"cannot write {self.path}: {getattr(err, 'strerror', None) or err}"
-            ) from None
+            write(*args)
+        except OSError as err:
+            self.discard()
+            raise CslamError(f"cannot write {self.path}: {err.strerror or err}") from None
+
+
+def _changed_box(before: np.ndarray | None, now: np.ndarray) -> tuple[int, int, int, int] | None:
+    """(left, top, right, bottom) of the pixels that differ (all of them for a first
+    frame or a new size), or None when none does."""
+    h, w = now.shape
+    if before is None or before.shape != now.shape:
+        return 0, 0, w, h
+    differs = before != now
+    rows, cols = np.flatnonzero(differs.any(axis=1)), np.flatnonzero(differs.any(axis=0))
+    if len(rows) == 0:
+        return None
+    return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
+
+
+def _palette_image(pixels: np.ndarray, box: tuple[int, int, int, int], before=None):
+    """The box of the frame reduced to a palette; with the frame ``before``, its
+    pixels that did not change are the transparent ``UNCHANGED`` (the canvas shows
+    them through, and runs of one index cost next to nothing to compress)."""
+    from PIL import Image
+
+    left, top, right, bottom = box
+    part = np.ascontiguousarray(pixels[top:bottom, left:right])
+    rgb = Image.frombytes("RGB", (right - left, bottom - top), part.tobytes(), "raw", "RGBX")
+    if before is None:
+        return rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+    image = rgb.quantize(colors=UNCHANGED, method=Image.Quantize.FASTOCTREE)
+    palette = (image.getpalette() or [])[: 3 * UNCHANGED]
+    index = np.array(image)
+    index[before[top:bottom, left:right] == part] = UNCHANGED
+    image = Image.fromarray(index, "P")
+    image.putpalette(palette + [0] * (3 * 256 - len(palette)))
+    return image

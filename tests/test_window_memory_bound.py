@@ -1,0 +1,74 @@
+"""A WS whose windows would not fit in memory for a world-sized map is refused up front,
+and the estimate it is refused by is what the windows really take."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cslam_game import SimConfig
+from cslam_game.core import window_table
+from cslam_game.core.local_map import LocalMap
+from cslam_game.core.window_table import MAX_MAP_WINDOW_BYTES, WindowTable, window_bytes
+from cslam_game.core.world import WorldMap
+from cslam_game.errors import ConfigError
+from tests.helpers import run_cli
+
+
+def held_bytes(table: WindowTable, windows) -> int:
+    """What a map's windows hold: the table's rows and the candidate list's arrays."""
+    arrays = [table.cells, table.bits, table.informed, windows.rows, windows.cols, windows.cells]
+    arrays += [windows._onehot["bits"], windows._onehot["informed"]]
+    return sum(a.nbytes for a in arrays)
+
+
+@pytest.mark.parametrize("ws", [3, 5, 8, 11])
+def test_the_estimate_is_what_a_fully_known_map_holds(ws):
+    rng = np.random.default_rng(ws)
+    grid = rng.integers(-1, 16, (40, 52)).astype(np.int8)  # walls and landmark values only
+    local = LocalMap(grid, (0, 0))
+    table = WindowTable(ws)
+    windows = table.windows(local, need=1)
+    assert len(windows.rows) == (40 - ws + 1) * (52 - ws + 1)  # every window a candidate
+    assert window_bytes(grid.shape, ws) == held_bytes(table, windows)
+
+
+def open_world(side: int) -> WorldMap:
+    return WorldMap(np.ones((side, side), bool), name="open")
+
+
+def test_a_ws_too_large_for_the_world_is_refused_with_the_largest_that_fits():
+    world = open_world(700)
+    shape = (702, 702)  # the border walls a map holds too
+    assert window_bytes(shape, 60) > MAX_MAP_WINDOW_BYTES
+    with pytest.raises(ConfigError) as info:
+        SimConfig(ws=60).check_world(world)
+    message = str(info.value)
+    fits = int(message.split("; WS ")[1].split()[0])
+    assert message.startswith("WS 60 on open (700x700): a map's windows would take about ")
+    assert window_bytes(shape, fits) <= MAX_MAP_WINDOW_BYTES < window_bytes(shape, fits + 1)
+    SimConfig(ws=fits).check_world(world)  # accepted
+
+
+def test_random_headings_count_their_four_turns():
+    world = open_world(700)
+    fits_north = SimConfig(ws=40).check_world(world)
+    assert fits_north is world
+    assert window_bytes((702, 702), 40, turns=4) > MAX_MAP_WINDOW_BYTES
+    with pytest.raises(ConfigError, match="random headings keep four turns"):
+        SimConfig(ws=40, headings="random").check_world(world)
+
+
+def test_the_game_slider_and_the_largest_map_always_fit():
+    """WS 2-8 (the game's slider) on a 2048x2048 map, even with random headings."""
+    for ws in range(2, 9):
+        assert window_bytes((2050, 2050), ws, turns=4) <= MAX_MAP_WINDOW_BYTES
+
+
+def test_the_command_line_says_so_in_one_line(capsys, monkeypatch):
+    monkeypatch.setattr(window_table, "MAX_MAP_WINDOW_BYTES", 1 << 20)
+    code, out, err = run_cli(capsys, "run", "--map", "maze61", "--ws", "20")
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "WS 20 on maze61 (61x61)" in err and "or less fits" in err
+    code, _, _ = run_cli(capsys, "run", "--map", "maze61", "--ws", "3", "--max-steps", "5")
+    assert code == 0
