@@ -153,16 +153,19 @@ class SimConfig:
         need = window_bytes(shape, self.ws, turns)
         if need <= MAX_MAP_WINDOW_BYTES:
             return
-        fits = next(
-            (ws for ws in range(self.ws - 1, 1, -1)
-             if window_bytes(shape, ws, turns) <= MAX_MAP_WINDOW_BYTES),
-            None,
-        )  # fmt: skip
+
+        def fits(sizes) -> int | None:
+            budget = MAX_MAP_WINDOW_BYTES
+            return next((ws for ws in sizes if window_bytes(shape, ws, turns) <= budget), None)
+
+        smaller = fits(range(self.ws - 1, 1, -1))
+        larger = fits(range(self.ws + 1, max(shape) + 1))  # windows as large as the map fit few
         h, w = world.shape
         raise ConfigError(
             f"WS {self.ws} on {world.name} ({h}x{w}): a map's windows would take about "
-            f"{need / 2**30:.1f} GB, more than the {MAX_MAP_WINDOW_BYTES >> 30} GB allowed"
-            + (f"; WS {fits} or less fits" if fits else "")
+            f"{need / 2**30:.2f} GiB, more than the {MAX_MAP_WINDOW_BYTES >> 30} GiB allowed"
+            + (f"; WS {smaller} or less fits" if smaller else "")
+            + (f" (and WS {larger} or more, few windows in the map)" if larger else "")
             + (" (random headings keep four turns of each window)" if turns > 1 else "")
         )
 

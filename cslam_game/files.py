@@ -8,6 +8,7 @@ always either the old file or the whole new one.
 
 from __future__ import annotations
 
+import itertools
 import os
 from pathlib import Path
 
@@ -28,16 +29,14 @@ def replace_file(path: str | os.PathLike[str], data: bytes | str) -> None:
     """Write ``path`` whole through a temporary file beside it (text as UTF-8).
 
     What the rename costs, on purpose: the folder must be writable (not only the file);
-    the new file has mode 0644 and replaces a symbolic link at ``path`` rather than
-    writing through it; the temporary name is fixed (``.NAME.tmp``: two commands
-    writing one file at once may collide; a sweep's folder lock keeps sweeps apart);
-    the folder is not flushed, so after a power cut the old file may come back, never
-    half of either."""
-    path = Path(path)
+    the new file has mode 0644 (less the umask) and replaces a symbolic link at ``path``
+    rather than writing through it; the folder is not flushed, so after a power cut the
+    old file may come back, never half of either. Each writer has its own temporary
+    name (``temp_beside``), so two commands writing one file at once both finish and
+    the last rename wins."""
     data = data.encode("utf-8") if isinstance(data, str) else data
-    tmp = path.with_name(f".{path.name}.tmp")
+    fd, tmp = temp_beside(path)
     try:
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         try:
             write_all(fd, data)
             os.fsync(fd)
@@ -45,5 +44,28 @@ def replace_file(path: str | os.PathLike[str], data: bytes | str) -> None:
             os.close(fd)
         os.replace(tmp, path)
     except OSError:
-        tmp.unlink(missing_ok=True)
+        drop_temp(tmp)
         raise
+
+
+def temp_beside(path: str | os.PathLike[str]) -> tuple[int, Path]:
+    """A new, empty file in ``path``'s folder, named for it and this writer
+    (``.NAME.PID-K.tmp``, never one that exists): its descriptor and path."""
+    path = Path(path)
+    while True:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}-{next(_TEMPS)}.tmp")
+        try:
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644), tmp
+        except FileExistsError:
+            continue
+
+
+def drop_temp(tmp: Path) -> None:
+    """Remove a temporary file if the folder lets us (an append-only one does not)."""
+    try:
+        tmp.unlink(missing_ok=True)
+    except OSError:
+        pass
+
+
+_TEMPS = itertools.count()

@@ -122,7 +122,7 @@ def test_an_existing_output_is_kept_without_force(tmp_path, capsys, monkeypatch,
     monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))
     code = main(["--headless", "--steps", "1", option, str(out)])
     err = capsys.readouterr().err
-    assert code == 2 and "exists; add --force to overwrite it" in err and option in err
+    assert code == 2 and "exists; add --force to overwrite" in err and option in err
     assert out.read_bytes() == b"earlier"
 
 
@@ -223,23 +223,70 @@ def test_bad_output_is_one_line_and_exit_2_before_the_run(
     assert list(tmp_path.iterdir()) == []  # the probe left nothing behind
 
 
-def test_headless_stops_cleanly_on_sigterm(tmp_path):
-    import signal
+def headless_stopped(tmp_path, sig, after: float, *extra: str):
+    """A long headless recording over an older GIF, sent ``sig`` ``after`` seconds in:
+    (exit code, stderr); the older GIF must be intact and no temporary file left."""
     import time
 
     env = dict(os.environ, SDL_VIDEODRIVER="dummy", PYTHONPATH=str(ROOT))
-    out = tmp_path / "x.png"
+    out = tmp_path / "run.gif"
+    out.write_bytes(b"older")
     args = [sys.executable, "-m", "cslam_game", "--headless", "--map", "maze121", "--robots", "16",
-            "--screenshot", str(out)]  # fmt: skip
+            "--record", str(out), "--force", "--size", "640x400", *extra]  # fmt: skip
     proc = subprocess.Popen(args, env=env, stderr=subprocess.PIPE, text=True)
-    time.sleep(4)  # importing and starting; then it steps for a long while
-    proc.send_signal(signal.SIGTERM)
+    time.sleep(after)
+    proc.send_signal(sig)
     try:
-        _, err = proc.communicate(timeout=20)
+        _, err = proc.communicate(timeout=30)
     except subprocess.TimeoutExpired:
         proc.kill()
-        pytest.fail("SIGTERM ignored")
-    assert proc.returncode == 143 and "SIGTERM" in err and "Traceback" not in err
+        proc.communicate()
+        pytest.fail(f"signal {sig} ignored")
+    assert out.read_bytes() == b"older" and [p.name for p in tmp_path.iterdir()] == ["run.gif"]
+    assert "Traceback" not in err
+    return proc.returncode, err
+
+
+@pytest.mark.parametrize("after", [0.4, 1.0, 4.0])
+def test_headless_stops_cleanly_on_sigterm_from_the_start(tmp_path, after):
+    """SIGTERM while the game starts (SDL would take it for a quit event nobody reads
+    headless: the run went on to the end) or later: stopped, nothing saved."""
+    import signal
+
+    code, err = headless_stopped(tmp_path, signal.SIGTERM, after)
+    assert code == 143 and "stopped (SIGTERM); nothing" in err
+
+
+def test_headless_ctrl_c_says_interrupted(tmp_path):
+    import signal
+
+    code, err = headless_stopped(tmp_path, signal.SIGINT, 4.0)
+    assert code == 130 and "interrupted" in err
+
+
+def test_a_full_disk_keeps_the_old_screenshot_and_says_so(tmp_path, monkeypatch, capsys):
+    """pygame's own file writer reported nothing on a full disk and left an empty file
+    in place of the old one."""
+    from cslam_game import files
+    from tests.helpers import FullDisk
+
+    out = tmp_path / "shot.png"
+    out.write_bytes(b"older")
+    monkeypatch.setattr(files, "_write", FullDisk(100))
+    code = main(["--headless", "--steps", "1", "--screenshot", str(out), "--force"])
+    err = capsys.readouterr().err
+    assert code == 2 and "cannot write" in err and "No space left on device" in err
+    assert out.read_bytes() == b"older" and [p.name for p in tmp_path.iterdir()] == ["shot.png"]
+
+
+def test_both_outputs_existing_are_named_in_one_message(tmp_path, capsys, monkeypatch):
+    shot, gif = tmp_path / "a.png", tmp_path / "b.gif"
+    shot.write_bytes(b"a")
+    gif.write_bytes(b"b")
+    monkeypatch.setattr(app_module, "run_headless", lambda *a: pytest.fail("ran anyway"))
+    assert main(["--screenshot", str(shot), "--record", str(gif)]) == 2
+    err = capsys.readouterr().err
+    assert f"--screenshot {shot} and --record {gif}: exist; add --force" in err
 
 
 def test_a_window_without_a_display_says_so_and_exits_2(tmp_path):

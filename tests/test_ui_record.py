@@ -62,7 +62,7 @@ def test_frames_come_back_as_recorded(tmp_path):
     for (image, _), surface in zip(got, surfaces):
         assert np.array_equal(image, pixels_of(surface))
     assert [d for _, d in got] == [100] * 5 + [LAST_FRAME_MS]
-    assert not (tmp_path / ".run.gif.tmp").exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["run.gif"]  # no temporary left
 
 
 def test_a_repeated_picture_lengthens_the_frame_before(tmp_path):
@@ -116,7 +116,7 @@ def test_a_stopped_recording_leaves_the_old_file_and_no_part(tmp_path):
     recorder = GifRecorder(out)
     recorder.add(flat_frame(1))
     recorder.add(flat_frame(2))  # the first frame is on disk under the temporary name
-    assert (tmp_path / ".run.gif.tmp").exists()
+    assert len(list(tmp_path.glob(".run.gif.*.tmp"))) == 1
     recorder.discard()
     assert out.read_bytes() == b"old" and sorted(os.listdir(tmp_path)) == ["run.gif"]
 
@@ -124,3 +124,66 @@ def test_a_stopped_recording_leaves_the_old_file_and_no_part(tmp_path):
 def test_nothing_recorded_is_an_error(tmp_path):
     with pytest.raises(CslamError, match="nothing to record"):
         GifRecorder(tmp_path / "run.gif").save()
+
+
+class FullFile:
+    """A file whose disk is full: every write and the close's flush fail."""
+
+    def _full(self, *args):
+        import errno
+
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    write = writelines = flush = close = fileno = _full
+
+
+def test_a_full_disk_is_one_error_and_leaves_the_old_file(tmp_path):
+    out = tmp_path / "run.gif"
+    out.write_bytes(b"old")
+    recorder = GifRecorder(out)
+    recorder.add(flat_frame(1))
+    recorder.add(flat_frame(2))  # the first frame written
+    recorder._file.close()
+    recorder._file = FullFile()
+    with pytest.raises(CslamError, match="cannot write .*run.gif: No space left on device"):
+        recorder.add(flat_frame(3))
+    recorder.discard()  # (what the game does on its way out; nothing left to drop)
+    assert out.read_bytes() == b"old" and [p.name for p in tmp_path.iterdir()] == ["run.gif"]
+
+
+def test_two_recordings_of_one_name_at_once_both_finish_whole(tmp_path):
+    out = tmp_path / "run.gif"
+    first, second = GifRecorder(out, 100), GifRecorder(out, 100)
+    for seed in range(3):
+        first.add(flat_frame(seed))
+        second.add(flat_frame(10 + seed))
+    first.save()
+    second.save()  # the last one finished is the file
+    got = frames_read(out)
+    assert len(got) == 3 and np.array_equal(got[0][0], pixels_of(flat_frame(10)))
+    assert [p.name for p in tmp_path.iterdir()] == ["run.gif"]
+
+
+def test_a_picture_held_past_a_frames_longest_duration(tmp_path):
+    """A GIF frame lasts at most 655.35 s (16 bits of hundredths): a picture repeated
+    longer is held by extra one-pixel frames, not an overflow."""
+    from cslam_game.ui.record import MAX_FRAME_MS
+
+    recorder = GifRecorder(tmp_path / "run.gif", frame_ms=MAX_FRAME_MS)
+    a, b = flat_frame(1), flat_frame(2)
+    for surface in (a, a, a, b):
+        recorder.add(surface)
+    recorder.save()
+    got = frames_read(tmp_path / "run.gif")
+    assert [d for _, d in got] == [MAX_FRAME_MS] * 4
+    assert all(np.array_equal(image, pixels_of(a)) for image, _ in got[:3])
+    assert np.array_equal(got[3][0], pixels_of(b))
+
+
+@pytest.mark.parametrize("frame_ms, stored", [(10, 10), (14, 10), (15, 20), (25, 30), (199, 200)])
+def test_frame_times_are_rounded_to_hundredths(tmp_path, frame_ms, stored):
+    recorder = GifRecorder(tmp_path / "run.gif", frame_ms=frame_ms)
+    recorder.add(flat_frame(1))
+    recorder.add(flat_frame(2))
+    recorder.save()
+    assert frames_read(tmp_path / "run.gif")[0][1] == stored

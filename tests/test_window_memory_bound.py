@@ -46,8 +46,22 @@ def test_a_ws_too_large_for_the_world_is_refused_with_the_largest_that_fits():
     message = str(info.value)
     fits = int(message.split("; WS ")[1].split()[0])
     assert message.startswith("WS 60 on open (700x700): a map's windows would take about ")
+    assert "more than the 2 GiB allowed" in message
     assert window_bytes(shape, fits) <= MAX_MAP_WINDOW_BYTES < window_bytes(shape, fits + 1)
     SimConfig(ws=fits).check_world(world)  # accepted
+
+
+def test_windows_nearly_as_large_as_the_map_fit_again_and_the_message_says_so():
+    """Few windows fit a map at a WS close to its side: WS 420 on 500x500 is refused,
+    WS 67 and below fit, and so does a WS from some size on (named in the message)."""
+    world = open_world(500)
+    with pytest.raises(ConfigError) as info:
+        SimConfig(ws=420).check_world(world)
+    larger = int(str(info.value).split("(and WS ")[1].split()[0])
+    assert 420 < larger <= 502
+    assert window_bytes((502, 502), larger) <= MAX_MAP_WINDOW_BYTES
+    assert window_bytes((502, 502), larger - 1) > MAX_MAP_WINDOW_BYTES
+    SimConfig(ws=larger).check_world(world)
 
 
 def test_random_headings_count_their_four_turns():

@@ -26,6 +26,12 @@ from .matching import Windows, box_sums, candidate_windows, pack_bits, window_of
 #: run until the machine ran out of memory (WS 64 on a 2048x2048 map: ~40 GB a map)
 MAX_MAP_WINDOW_BYTES = 2 << 30
 
+#: bytes of the transient a rewrite of rows gathers at once (each cell's int64 offset into
+#: the grid, its packed-bit flags): a new map's table is written in slices of this size,
+#: so the table, not its making, is what memory holds (a whole 2048x2048 map at WS 13
+#: gathered at once peaked at three times the table)
+GATHER_BYTES = 1 << 25
+
 #: below this many window positions a map's windows are gathered afresh each version:
 #: fewer numpy calls than keeping rows in place (measured crossover: 24x24-32x32 maps)
 TABLE_MIN = 600
@@ -83,12 +89,14 @@ class WindowTable:
             stale = self._moved(local, bounds)
             self.moved = (self.cursor, self.bounds, stale)
         index = np.flatnonzero(stale)
-        if len(index):
-            rows, cols = np.divmod(index, w - ws + 1)
+        step = max(1, GATHER_BYTES // (9 * ws * ws))  # (an int64 offset and a bit flag a cell)
+        for start in range(0, len(index), step):
+            part = index[start : start + step]
+            rows, cols = np.divmod(part, w - ws + 1)
             cells = local.grid.ravel()[(rows * w + cols)[:, None] + window_offsets(ws, w)]
-            self.cells[index] = cells
-            self.bits[index] = pack_bits(cells)
-            self.informed[index] = np.count_nonzero(cells >= WALL, axis=1)
+            self.cells[part] = cells
+            self.bits[part] = pack_bits(cells)
+            self.informed[part] = np.count_nonzero(cells >= WALL, axis=1)
         self.uid, self.version, self.cursor, self.bounds = (
             local.uid, local.version, len(local.log), bounds
         )  # fmt: skip

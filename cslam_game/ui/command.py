@@ -8,12 +8,15 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from pathlib import Path
 
 from ..cli.paths import check_out_file
 from ..errors import CslamError
+from ..files import temp_beside
 from . import controls, layout, modes
+from .record import MAX_FRAME_MS
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -45,13 +48,20 @@ def build_parser() -> argparse.ArgumentParser:
         "--screenshot", metavar="PNG", help="headless: save the window after the steps as PNG"
     )
     g.add_argument(
-        "--record", metavar="GIF", help="headless: save an animated GIF, one frame per step"
+        "--record",
+        metavar="GIF",
+        help="headless: save an animated GIF, one frame per step (narrower than 1000 "
+        "pixels: the maps only, no settings column)",
     )
     g.add_argument(
         "--force", action="store_true", help="overwrite --screenshot / --record if they exist"
     )
     g.add_argument(
-        "--frame-ms", type=int, default=200, help="GIF frame duration in ms, >= 10 (default 200)"
+        "--frame-ms",
+        type=int,
+        default=200,
+        help="GIF frame duration in ms, 10 to 655350, kept in hundredths of a second "
+        "(default 200; the last frame stays at least 2 s)",
     )
     g.add_argument(
         "--fps", type=int, default=60, help="window frame rate cap, 0 = none (default 60)"
@@ -75,9 +85,6 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
-#: a GIF frame's longest duration: 65535 hundredths of a second
-MAX_FRAME_MS = 655_350
-
 #: image formats pygame writes, by file suffix
 PNG_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga")
 
@@ -92,49 +99,55 @@ def check_window_options(args: argparse.Namespace) -> None:
         raise CslamError(f"--frame-ms must be at most {MAX_FRAME_MS} (a GIF's longest frame)")
     if args.fps < 0:
         raise CslamError(f"--fps must be 0 (no cap) or more, got {args.fps}")
-    for option, path, suffixes in (
-        ("--screenshot", args.screenshot, PNG_SUFFIXES),
-        ("--record", args.record, (".gif",)),
-    ):
-        if path is not None:
-            check_output_file(option, Path(path), suffixes, args.force)
+    outputs = [
+        (option, Path(path), suffixes)
+        for option, path, suffixes in (
+            ("--screenshot", args.screenshot, PNG_SUFFIXES),
+            ("--record", args.record, (".gif",)),
+        )
+        if path is not None
+    ]
+    for option, path, suffixes in outputs:
+        check_output_file(option, path, suffixes)
+    there = [f"{option} {path}" for option, path, _ in outputs if path.exists()]
+    if there and not args.force:  # (like ``cslam maps``' outputs: a rerun loses nothing)
+        verb = "exists" if len(there) == 1 else "exist"
+        raise CslamError(f"{' and '.join(there)}: {verb}; add --force to overwrite")
 
 
-def check_output_file(
-    option: str, path: Path, suffixes: tuple[str, ...], force: bool = False
-) -> None:
+def check_output_file(option: str, path: Path, suffixes: tuple[str, ...]) -> None:
     """The checks every output path gets (``cli.paths``), then the game's own: an image
-    suffix pygame writes, a folder that exists, no file there unless ``force`` (like
-    ``cslam maps``' outputs: a shot or recording made earlier is not lost to a rerun),
-    and a real write probe (as root, ``os.access`` says yes even where the kernel
-    refuses, /proc for one)."""
+    suffix pygame writes, a folder that exists, and a real probe of what the save will
+    do, a new file beside the target (``files.temp_beside``; as root, ``os.access`` says
+    yes even where the kernel refuses, /proc for one)."""
     check_out_file(path, option)
     if path.suffix.lower() not in suffixes:
         raise CslamError(f"{option} {path}: the file name must end in {' or '.join(suffixes)}")
     if not path.parent.is_dir():
         raise CslamError(f"{option} {path}: folder {path.parent} does not exist")
-    existed = path.exists()
-    if existed and not force:
-        raise CslamError(f"{option} {path}: exists; add --force to overwrite it")
     try:
-        with open(path, "ab"):
-            pass
+        fd, tmp = temp_beside(path)
+        os.close(fd)
+        tmp.unlink()  # (an append-only folder refuses: then so would the final rename)
     except OSError as err:
         raise CslamError(f"{option} {path}: cannot write there ({err.strerror})") from None
-    if not existed:
-        path.unlink()
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``cslam-game``: exit 0 on success, 2 on bad input (message, no traceback)."""
+    """``cslam-game``: exit 0 on success, 2 on bad input (message, no traceback), 130 on
+    Ctrl-C, 143 on SIGTERM (headless)."""
     import pygame
 
-    args = build_parser().parse_args(argv)
-    headless = args.headless or bool(args.screenshot or args.record)
-    if headless:
-        os.environ["SDL_VIDEODRIVER"] = "dummy"
-        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    stop = signal.getsignal(signal.SIGTERM)
     try:
+        args = build_parser().parse_args(argv)
+        headless = args.headless or bool(args.screenshot or args.record)
+        if headless:
+            os.environ["SDL_VIDEODRIVER"] = "dummy"
+            os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+            # before SDL starts: it takes SIGTERM for itself only where none is set, and
+            # headless nobody reads the quit event it would post (the run went on)
+            signal.signal(signal.SIGTERM, modes.terminate)
         from ..cli.options import config_from_args
 
         config = config_from_args(args)
@@ -154,8 +167,14 @@ def main(argv: list[str] | None = None) -> int:
     except modes.NoDisplay as err:
         print(f"cslam-game: error: {err}", file=sys.stderr)
         return 2
+    except modes.Terminated:
+        print("cslam-game: stopped (SIGTERM); nothing saved", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, stop)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -6,6 +6,7 @@ thread or the caller) and where the frames go differ.
 
 from __future__ import annotations
 
+import io
 import os
 import signal
 import sys
@@ -15,16 +16,16 @@ import pygame
 
 from ..config import SimConfig
 from ..errors import CslamError
+from ..files import replace_file
 
 #: after this many frames without input only the live regions are sent to the display
 QUIET_FRAMES = 30
 #: frames a second while nothing changes (input is still read this often)
 IDLE_FPS = 20
+#: seconds of game time per recorded step (how long highlights last in a GIF)
 RECORD_DT = 0.25
 #: a --record narrower than this leaves out the settings column (the maps need the room)
-RECORD_SIDEBAR_MIN_W = (
-    1000  #: seconds of game time per recorded step (how long highlights last in a GIF)
-)
+RECORD_SIDEBAR_MIN_W = 1000
 
 
 class NoDisplay(Exception):
@@ -120,7 +121,7 @@ def run_headless(
     app = App(config, size, resizable=False, sidebar=sidebar)
     app.autoplay, app.paused = False, False
     recorder = GifRecorder(record, frame_ms) if record else None
-    stop = signal.signal(signal.SIGTERM, _terminate)  # SDL's own handler would only queue it
+    stop = signal.signal(signal.SIGTERM, terminate)  # SDL's own handler would only queue it
     try:
         app.update(0.0)
         if recorder:
@@ -158,19 +159,19 @@ class Terminated(Exception):
     """SIGTERM arrived while stepping headless."""
 
 
-def _terminate(signum, frame) -> None:
+def terminate(signum, frame) -> None:
+    """SIGTERM's handler while stepping headless."""
     raise Terminated
 
 
 def save_png(surface: pygame.Surface, path: str) -> None:
-    """Save under a temporary name beside ``path`` (its suffix kept: pygame picks the
-    format by it), then rename: a full disk never leaves half an image, nor loses the
-    one ``--force`` was replacing."""
-    target = Path(path)
-    tmp = target.with_name(f".{target.stem}.tmp{target.suffix}")
+    """Encode the picture in memory (the suffix picks the format), then write it whole
+    through a temporary file (``files.replace_file``): pygame's own file writer
+    reports no error on a full disk, and would have left an empty file in place of
+    the one ``--force`` was replacing."""
+    buffer = io.BytesIO()
     try:
-        pygame.image.save(surface, str(tmp))
-        os.replace(tmp, target)
+        pygame.image.save(surface, buffer, Path(path).name)
+        replace_file(path, buffer.getvalue())
     except (pygame.error, OSError) as err:
-        tmp.unlink(missing_ok=True)
-        raise CslamError(f"cannot write {path}: {err}") from None
+        raise CslamError(f"cannot write {path}: {getattr(err, 'strerror', None) or err}") from None

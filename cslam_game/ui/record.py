@@ -10,9 +10,9 @@ rectangle that changed since the one before (the rest stays on the canvas),
 with the pixels inside it that did not change transparent; a frame equal to the
 one before lengthens it instead, and each frame carries its own palette.
 
-The file is written beside the target under a temporary name and renamed over
-it only when the run ends, so an interrupted recording never leaves half a GIF
-(nor destroys the old one).
+The file is written beside the target under a temporary name of its own
+(``files.temp_beside``) and renamed over it only when the run ends, so an
+interrupted recording never leaves half a GIF (nor destroys the old one).
 """
 
 from __future__ import annotations
@@ -24,9 +24,12 @@ import numpy as np
 import pygame
 
 from ..errors import CslamError
+from ..files import drop_temp, temp_beside
 
 #: the last frame is held at least this long, so the end can be read
 LAST_FRAME_MS = 2000
+#: a GIF frame's longest duration: 65535 hundredths of a second
+MAX_FRAME_MS = 655_350
 #: the palette index of "as in the frame before" (transparent); a frame's colours are
 #: the other 255
 UNCHANGED = 255
@@ -41,7 +44,7 @@ class GifRecorder:
         self.path = Path(path)
         self.frame_ms = frame_ms
         self.count = 0  #: frames added
-        self._tmp = self.path.with_name(f".{self.path.name}.tmp")
+        self._tmp: Path | None = None  #: the file being written (``files.temp_beside``)
         self._file = None
         self._previous: np.ndarray | None = None  #: the last frame's pixels (h, w), RGBX
         #: the last frame, not yet written (its duration grows while frames repeat it)
@@ -53,6 +56,9 @@ class GifRecorder:
         box = _changed_box(self._previous, pixels)
         self.count += 1
         if box is None:  # the same picture: show the last frame longer
+            if self._pending[2] + self.frame_ms > MAX_FRAME_MS:  # (a GIF's longest frame)
+                self._write_pending()
+                self._pending = [_hold_image(), (0, 0), 0]
             self._pending[2] += self.frame_ms
             return
         self._write_pending()
@@ -71,9 +77,14 @@ class GifRecorder:
     def discard(self) -> None:
         """Drop what was written (a stopped run saves nothing)."""
         if self._file is not None:
-            self._file.close()
+            try:
+                self._file.close()  # (on a full disk, flushing what is buffered fails)
+            except OSError:
+                pass
             self._file = None
-        self._tmp.unlink(missing_ok=True)
+        if self._tmp is not None:
+            drop_temp(self._tmp)
+            self._tmp = None
 
     def _write_pending(self) -> None:
         if self._pending is not None:
@@ -83,9 +94,10 @@ class GifRecorder:
     def _write_frame(self, image, offset: tuple[int, int], duration: int) -> None:
         from PIL import GifImagePlugin
 
-        params = {"duration": duration, "disposal": 1}
+        params = {"duration": 10 * int(duration / 10 + 0.5), "disposal": 1}  # (hundredths)
         if self._file is None:  # the first frame: the file's header, its palette global
-            self._file = open(self._tmp, "wb")
+            fd, self._tmp = temp_beside(self.path)
+            self._file = os.fdopen(fd, "wb")
             header, _ = GifImagePlugin.getheader(image, info={"loop": 0})
             self._file.writelines(header)
         else:
@@ -99,6 +111,7 @@ class GifRecorder:
         self._file.close()
         self._file = None
         os.replace(self._tmp, self.path)
+        self._tmp = None
 
     def _guarded(self, write, *args) -> None:
         try:
@@ -119,6 +132,16 @@ def _changed_box(before: np.ndarray | None, now: np.ndarray) -> tuple[int, int, 
     if len(rows) == 0:
         return None
     return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
+
+
+def _hold_image():
+    """One transparent pixel: a frame that only holds the picture longer (a frame's
+    duration has 16 bits)."""
+    from PIL import Image
+
+    image = Image.new("P", (1, 1), UNCHANGED)
+    image.putpalette([0] * 3 * 256)
+    return image
 
 
 def _palette_image(pixels: np.ndarray, box: tuple[int, int, int, int], before=None):
