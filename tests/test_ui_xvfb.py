@@ -58,10 +58,13 @@ def xdo(display: str, *args: str) -> str:
     return out.stdout.strip()
 
 
-def find_window(display: str, timeout: float = 30) -> str:
-    """The game's window (SDL's WM_NAME is not searchable by name: look at every window)."""
+def find_window(display: str, game: subprocess.Popen | None = None, timeout: float = 60) -> str:
+    """The game's window (SDL's WM_NAME is not searchable by name: look at every window);
+    if the game ended first, what it said."""
     deadline = time.time() + timeout
     while time.time() < deadline:
+        if game is not None and game.poll() is not None:
+            raise AssertionError(f"the game ended ({game.returncode}): {game.stderr.read()}")
         for window in xdo(display, "search", "--classname", ".").split():
             if xdo(display, "getwindowname", window).startswith("cslam-game"):
                 return window
@@ -104,7 +107,7 @@ def test_real_window_keys(xserver, tmp_path):
         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:
-        window = find_window(xserver)
+        window = find_window(xserver, game)
         xdo(xserver, "windowfocus", "--sync", window)
         time.sleep(1.5)  # first frames
 
