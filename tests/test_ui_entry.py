@@ -223,6 +223,12 @@ def test_bad_output_is_one_line_and_exit_2_before_the_run(
     assert list(tmp_path.iterdir()) == []  # the probe left nothing behind
 
 
+def _default_ctrl_c() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def headless_stopped(tmp_path, sig, after: float, *extra: str):
     """A long headless recording over an older GIF, sent ``sig`` ``after`` seconds in:
     (exit code, stderr); the older GIF must be intact and no temporary file left."""
@@ -233,7 +239,9 @@ def headless_stopped(tmp_path, sig, after: float, *extra: str):
     out.write_bytes(b"older")
     args = [sys.executable, "-m", "cslam_game", "--headless", "--map", "maze121", "--robots", "16",
             "--record", str(out), "--force", "--size", "640x400", *extra]  # fmt: skip
-    proc = subprocess.Popen(args, env=env, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(  # Ctrl-C's default back (a background job starts with it ignored)
+        args, env=env, stderr=subprocess.PIPE, text=True, preexec_fn=_default_ctrl_c
+    )
     time.sleep(after)
     proc.send_signal(sig)
     try:
