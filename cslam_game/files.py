@@ -43,7 +43,7 @@ def replace_file(path: str | os.PathLike[str], data: bytes | str) -> None:
         finally:
             os.close(fd)
         os.replace(tmp, path)
-    except OSError:
+    except BaseException:  # a full disk, or Ctrl-C / SIGTERM while writing: no part left
         drop_temp(tmp)
         raise
 

@@ -271,3 +271,34 @@ def test_error_bars_stop_at_zero():
     plots._plot_mean(ax, items, "ap", "m")
     segments = ax.containers[0].lines[2][0].get_segments()
     assert [(s[0][1], s[1][1]) for s in segments] == [(0.0, 7.0), (8.0, 10.0)]
+
+
+def test_maps_sharing_a_file_name_get_a_figure_each(tmp_path, capsys):
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "map1.txt").write_text(TINY)
+    out = tmp_path / "out"
+    code, _, _ = cli(
+        capsys, "experiment", "robots", "--maps", "map1", other / "map1.txt",
+        "--robots", "1", "2", "--runs", "2", "--out", out,
+    )  # fmt: skip
+    assert code == 0
+    figures = sorted(p.name for p in out.glob("steps_vs_robots_*.png"))
+    assert len(figures) == 2 and "steps_vs_robots_map1.png" in figures
+    report = (out / "report.md").read_text()
+    assert all(f"({name})" in report for name in figures)
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["--out", ""], "an empty name"),
+        (["--set", "ws=1e1"], "expected a whole number"),
+        (["--runs", "100001"], "split it"),
+    ],
+)
+def test_sweep_messages_say_what_to_do(tmp_path, capsys, monkeypatch, argv, needle):
+    monkeypatch.chdir(tmp_path)  # (the default --out is results/sweep here)
+    code, _, err = cli(capsys, "experiment", "sweep", "--maps", "map1", *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1
+    assert not any(tmp_path.iterdir())

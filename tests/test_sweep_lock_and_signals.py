@@ -205,3 +205,92 @@ def test_a_forked_child_does_not_keep_its_parents_lock(tmp_path, capsys):
         lock.release()
     finally:
         os.kill(child, signal.SIGKILL)
+
+
+def _exit_code_of(child) -> int:
+    """Run ``child()`` in a forked process; its exit code (``child`` writes nothing)."""
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        try:
+            child()
+        except SystemExit as done:
+            os._exit(int(done.code or 0))
+        os._exit(99)
+    _, status = os.waitpid(pid, 0)
+    return os.waitstatus_to_exitcode(status)
+
+
+def test_sigterm_in_a_worker_mid_run_exits_at_once(tmp_path):
+    """Inside a run a worker exits without unwinding: an exception raised there may land
+    inside a compiled kernel, where numba turns it into a SystemError the pool took for
+    a failed run (and the worker went back for a task while the parent waited)."""
+    from cslam_game.experiments import executors
+
+    unwound = tmp_path / "unwound"
+
+    def mid_run():
+        executors._IN_RUN = True
+        try:
+            executors._leave(signal.SIGTERM, None)
+        finally:
+            unwound.write_text("the run's code went on")
+
+    assert _exit_code_of(mid_run) == 143 and not unwound.exists()
+
+    def waiting_for_a_task():  # unwinding: the pool's queue lock is released
+        executors._IN_RUN = False
+        try:
+            executors._leave(signal.SIGTERM, None)
+        finally:
+            unwound.write_text("unwound")
+
+    assert _exit_code_of(waiting_for_a_task) == 143 and unwound.read_text() == "unwound"
+
+
+def kernel_interrupted():
+    """What numba raises when Ctrl-C's handler runs inside a compiled call."""
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as err:
+        raise SystemError("CPUDispatcher(...) returned a result with an exception set") from err
+
+
+def test_ctrl_c_inside_a_compiled_kernel_is_an_interrupt_not_a_traceback(capsys, monkeypatch):
+    from cslam_game.cli import run as run_command
+
+    monkeypatch.setattr(run_command, "run_steps", lambda *a: kernel_interrupted())
+    code, out, err = run_cli(capsys, "run", "--map", "map1")
+    assert code == 130 and err == "interrupted\n"
+
+    def plain_fault(*a):
+        raise SystemError("a real fault")
+
+    monkeypatch.setattr(run_command, "run_steps", plain_fault)
+    try:
+        run_cli(capsys, "run", "--map", "map1")
+    except SystemError as err:  # not mistaken for an interrupt
+        assert str(err) == "a real fault"
+    else:
+        raise AssertionError("a SystemError without an interrupt was swallowed")
+
+
+def test_a_sweep_interrupted_inside_a_compiled_kernel_says_so(tmp_path, capsys, monkeypatch):
+    """``--jobs 1`` runs in the sweep's own process: Ctrl-C's handler raised inside a
+    kernel came out as a SystemError traceback with exit 1."""
+    from cslam_game.cli import experiment as experiment_command
+
+    def interrupted(exp, **hooks):
+        os.kill(os.getpid(), signal.SIGINT)  # the sweep's handler: raises at once
+        time.sleep(5)
+
+    def run_then_kernel(exp, **hooks):
+        try:
+            interrupted(exp)
+        except KeyboardInterrupt as err:
+            raise SystemError("returned a result with an exception set") from err
+
+    monkeypatch.setattr(experiment_command, "run_experiment", run_then_kernel)
+    code, _, err = run_cli(
+        capsys, "experiment", "sweep", "--maps", "map1", "--runs", "1", "--out", tmp_path / "o"
+    )
+    assert code == 130 and "interrupted: finished runs are in" in err and "Traceback" not in err

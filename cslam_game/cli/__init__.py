@@ -50,6 +50,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except SystemError as err:
+        if not _interrupt_within(err):
+            raise
+        print("interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # e.g. `cslam maps list | head`: the reader left, not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
@@ -57,6 +62,19 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{err.filename}: " if err.filename else ""
         print(f"cslam {args.command}: error: {where}{err.strerror or err}", file=sys.stderr)
         return 2
+
+
+def _interrupt_within(err: BaseException) -> bool:
+    """Is this a Ctrl-C in disguise? Raised while a compiled kernel (numba) ran, the
+    signal's ``KeyboardInterrupt`` comes out as a ``SystemError`` ("returned a result
+    with an exception set") with the interrupt as its cause."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, KeyboardInterrupt):
+            return True
+        seen.add(id(err))
+        err = err.__cause__ or err.__context__
+    return False
 
 
 if __name__ == "__main__":  # pragma: no cover

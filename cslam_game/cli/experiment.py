@@ -23,6 +23,7 @@ from ..experiments.executors import (
 )
 from ..experiments.grid import CELL_PARAMS, DEFAULT, FIXED, OPTION, fmt_value, parse_value
 from ..experiments.runner import KINDS, Experiment, grid_for, run_experiment
+from ..wording import counted
 from .interrupt import Stop
 from .options import add_heading_and_comm_options
 from .paths import check_out_dir
@@ -109,7 +110,7 @@ def add_parser(sub) -> None:
         "run starts on random distinct cells as in the thesis)",
     )
     o = p.add_argument_group("output and execution")
-    o.add_argument("--out", type=Path, help="output folder (default results/KIND)")
+    o.add_argument("--out", type=_folder, help="output folder (default results/KIND)")
     o.add_argument(
         "--resume",
         action="store_true",
@@ -222,6 +223,13 @@ def command_of(kind: str, grid, out: Path, keep_markers: bool) -> str:
     return " ".join(shlex.quote(w) for w in words)
 
 
+def _folder(text: str) -> Path:
+    """``--out``: a folder name (an empty one would silently mean the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty name; give a folder (e.g. --out .)")
+    return Path(text)
+
+
 def main(args: argparse.Namespace) -> int:
     exp = experiment_from_args(args)
     from rich.console import Console
@@ -233,7 +241,11 @@ def main(args: argparse.Namespace) -> int:
     try:
         with stop:
             outcome = run_experiment(exp, on_start=progress.start, on_row=progress.advance)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as err:
+        if isinstance(err, SystemError) and not stop.requested:
+            raise
+        # (a SystemError: the signal's KeyboardInterrupt landed inside a compiled kernel,
+        # which numba reports as "returned a result with an exception set")
         progress.stop()
         print(
             f"interrupted: finished runs are in {exp.out / 'results.csv'}; "
@@ -313,7 +325,8 @@ def summary_table(exp: Experiment, summary):
 
     swept = exp.grid.swept() or ["map"]
     table = Table(
-        title=f"experiment {exp.kind}: {exp.grid.runs} runs per cell", title_justify="left"
+        title=f"experiment {exp.kind}: {counted(exp.grid.runs, 'run')} per cell",
+        title_justify="left",
     )
     for name in swept:
         table.add_column(_SHORT.get(name, name))

@@ -87,7 +87,7 @@ def _header(lines: list[str], source: str) -> tuple[int, int, int]:
                 raise MapError(source, number, 1, f"a second '{key}' line")
             if not _SIDE.fullmatch(value):
                 col = lines[index].index(value) + 1
-                problem = f"{key} must be a whole number from 1 to 9999999, not {value!r}"
+                problem = f"{key} must be a whole number from 1 to {MAX_MAP_SIDE}, not {value!r}"
                 raise MapError(source, number, col, problem)
             sides[key] = int(value)
             if sides[key] > MAX_MAP_SIDE:

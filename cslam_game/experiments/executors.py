@@ -113,11 +113,20 @@ def _init_worker(cells: Sequence[Cell], worlds: dict[str, WorldMap], parent: int
 
 def _leave(signum, frame) -> None:
     """SIGTERM in a worker (the pool's terminate, or a signal to the whole group): exit
-    quietly, unwinding, so a lock of the pool's queues the worker holds is released (a
-    worker killed outright while waiting for a task keeps the queue's lock, and the
-    parent's ``terminate`` then waits for it forever). Replaces the parent's handler,
-    inherited by fork, which would print a traceback here."""
+    quietly. Outside a run, unwinding, so a lock of the pool's queues the worker holds is
+    released (a worker killed outright while waiting for a task keeps the queue's lock,
+    and the parent's ``terminate`` then waits for it forever). Within a run at once: it
+    holds no such lock, and an exception raised there may land inside a compiled kernel,
+    which numba turns into a ``SystemError``: the pool took that for a failed run, and
+    the worker went back for the next task while the parent waited for it forever.
+    Replaces the parent's handler, inherited by fork, which would print a traceback."""
+    if _IN_RUN:
+        os._exit(128 + signum)
     raise SystemExit(128 + signum)
+
+
+#: is this worker inside a run (``_pool_task``)?
+_IN_RUN = False
 
 
 def _die_with_parent(parent: int) -> None:
@@ -137,9 +146,14 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _pool_task(task: Task) -> dict[str, str]:
+    global _IN_RUN
     index, seed = task
     cell = _CELLS[index]
-    return run_one(cell, _WORLDS[cell.map], seed)
+    _IN_RUN = True
+    try:
+        return run_one(cell, _WORLDS[cell.map], seed)
+    finally:
+        _IN_RUN = False
 
 
 def _context():

@@ -146,8 +146,8 @@ def _check_size(maps: Sequence[str], swept: Sequence[tuple[str, tuple]], runs: i
     if cells * runs > MAX_RUNS:
         raise CslamError(
             f"the grid has {cells:,} cells x {runs:,} runs = {cells * runs:,} runs; "
-            f"at most {MAX_RUNS:,} in one sweep: start with fewer --runs, "
-            "then raise them with --resume"
+            f"at most {MAX_RUNS:,} in one sweep: split it (fewer maps or values per sweep, "
+            "each with its own --out)"
         )
 
 
@@ -217,5 +217,6 @@ def parse_value(name: str, text: str) -> object:
         except ValueError:
             continue
     if default is not None and kinds:
-        raise CslamError(f"--set {name}={text}: expected a number")
+        wanted = "a whole number" if kinds == (int,) else "a number"
+        raise CslamError(f"--set {name}={text}: expected {wanted}")
     return text

@@ -55,6 +55,20 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9.]+", "_", text).strip("_")
 
 
+def map_names(maps: Sequence[str]) -> dict[str, str]:
+    """A file-name part per map: its file's stem, or where two maps share one (``map1``
+    and ``other/map1.txt``) the whole name as given, so no figure overwrites another."""
+    stems: dict[str, list[str]] = {}
+    for map_ in dict.fromkeys(str(m) for m in maps):
+        stems.setdefault(_slug(Path(map_).stem), []).append(map_)
+    names = {}
+    for stem, group in stems.items():
+        for k, map_ in enumerate(group):
+            whole = _slug(map_) if len(group) > 1 else stem
+            names[map_] = whole if whole not in names.values() else f"{whole}_{k + 1}"
+    return names
+
+
 def _numeric(values: Sequence) -> bool:
     return all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in values)
 
@@ -112,6 +126,7 @@ def box_plots(out: Path, summary, rows, swept) -> list[Path]:
     for item in summary:
         figures.setdefault((item["map"], *(item[p] for p in others)), []).append(item)
     files = []
+    names = map_names([key[0] for key in figures])
     for key, items in figures.items():
         map_ = key[0]
         extra = ", ".join(f"{p} {fmt_value(v)}" for p, v in zip(others, key[1:]))
@@ -139,7 +154,7 @@ def box_plots(out: Path, summary, rows, swept) -> list[Path]:
         ax.set_title(title + (f"\n{extra}" if extra else ""), fontsize=10)
         ax.grid(axis="y", alpha=0.3)
         fig.tight_layout()
-        name = f"steps_vs_robots_{_slug(Path(map_).stem)}"
+        name = f"steps_vs_robots_{names[map_]}"
         if extra:
             name += "_" + _slug(extra)
         files.append(_save(fig, out / f"{name}.png"))

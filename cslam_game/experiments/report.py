@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..files import replace_file
+from ..wording import counted
 from .grid import CELL_PARAMS, DEFAULT, fmt_value
 from .thesis import TABLE_5_1, TABLE_5_2_STEPS, TABLE_5_2_TIME, lookup
 
@@ -157,8 +158,9 @@ def render(exp, summary: Sequence[dict], pictures: Sequence[Path]) -> str:
     lines = [
         f"# Experiment `{exp.kind}`",
         "",
-        f"cslam-game {__version__}; {grid.runs} runs per cell (seeds 0-{grid.runs - 1}), "
-        f"{len(summary)} cells. Maps: {', '.join(grid.maps)}.",
+        f"cslam-game {__version__}; {counted(grid.runs, 'run')} per cell "
+        f"(seeds 0-{grid.runs - 1}), {counted(len(summary), 'cell')}. "
+        f"Maps: {', '.join(grid.maps)}.",
         "Fixed: "
         + ", ".join(f"{k} {'default' if v is None else fmt_value(v)}" for k, v in fixed.items())
         + ".",
