@@ -302,3 +302,17 @@ def test_sweep_messages_say_what_to_do(tmp_path, capsys, monkeypatch, argv, need
     code, _, err = cli(capsys, "experiment", "sweep", "--maps", "map1", *argv)
     assert code == 2 and needle in err and err.count("\n") == 1
     assert not any(tmp_path.iterdir())
+
+
+def test_overwrite_drops_the_old_sweeps_figures(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli(capsys, "experiment", "robots", "--maps", "map1", "--robots", "1", "2",
+               "--runs", "2", "--out", out)[0] == 0  # fmt: skip
+    assert (out / "steps_vs_robots_map1.png").exists()
+    mine = out / "notes.png"  # a file of the user's own stays
+    mine.write_bytes(b"x")
+    assert cli(capsys, "experiment", "sweep", "--maps", "map2", "--ap", "60", "80",
+               "--runs", "2", "--out", out, "--overwrite")[0] == 0  # fmt: skip
+    figures = sorted(p.name for p in out.glob("*.png"))
+    assert "steps_vs_robots_map1.png" not in figures and "notes.png" in figures
+    assert all("vs_ap" in name or name == "notes.png" for name in figures), figures

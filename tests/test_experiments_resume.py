@@ -167,3 +167,43 @@ def test_empty_or_partial_header_starts_again(tmp_path, content):
     store = ResultStore(path).open(resume=True)
     store.close()
     assert store.rows == [] and path.read_text().strip().split(",") == list(COLUMNS)
+
+
+SMALL = """\
+#######
+#.....#
+#.#.#.#
+#..1..#
+#######
+"""
+
+
+def test_resume_refuses_runs_made_on_a_map_since_edited(tmp_path, capsys):
+    """Runs on the old file and the new one would be averaged into one cell."""
+    world = tmp_path / "small.txt"
+    world.write_text(SMALL)
+    args = ["experiment", "sweep", "--maps", world, "--robots", "2", "--no-plots", "--quiet",
+            "--out", tmp_path / "out"]  # fmt: skip
+    assert cli(*args, "--runs", "2") == 0
+    before = (tmp_path / "out" / "results.csv").read_bytes()
+    world.write_text(SMALL.replace("#.#.#.#", "#.###.#"))  # one free cell fewer
+    capsys.readouterr()
+    assert cli(*args, "--runs", "4", "--resume") == 2
+    err = capsys.readouterr().err
+    assert "made on a map of 13 free cells; it has 12 now" in err and err.count("\n") == 1
+    assert (tmp_path / "out" / "results.csv").read_bytes() == before  # nothing added
+    assert cli(*args, "--runs", "4", "--overwrite") == 0
+
+
+@pytest.mark.parametrize("first, then", [([], ["--keep-markers"]), (["--keep-markers"], [])])
+def test_resume_refuses_a_change_of_start_markers(tmp_path, capsys, first, then):
+    world = tmp_path / "small.txt"
+    world.write_text(SMALL)
+    args = ["experiment", "sweep", "--maps", world, "--robots", "1", "--no-plots", "--quiet",
+            "--out", tmp_path / "out"]  # fmt: skip
+    assert cli(*args, "--runs", "2", *first) == 0
+    capsys.readouterr()
+    assert cli(*args, "--runs", "3", "--resume", *then) == 2
+    err = capsys.readouterr().err
+    assert "--keep-markers (see experiment.json)" in err
+    assert cli(*args, "--runs", "3", "--resume", *first) == 0  # the same options: resumed

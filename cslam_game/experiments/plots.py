@@ -55,6 +55,13 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9.]+", "_", text).strip("_")
 
 
+#: every figure file ``make_plots`` may write (a sweep started over drops the old ones)
+FIGURES = (
+    "steps_vs_robots_*.png", "steps_time_vs_*.png", "wrong_merges_vs_*.png",
+    "first_merge_vs_*.png", "trust_vs_ap.png",
+)  # fmt: skip
+
+
 def map_names(maps: Sequence[str]) -> dict[str, str]:
     """A file-name part per map: its file's stem, or where two maps share one (``map1``
     and ``other/map1.txt``) the whole name as given, so no figure overwrites another."""

@@ -121,6 +121,8 @@ def run_experiment(
         with FolderLock(out, exp.command) as lock:  # one sweep per folder at a time
             todo, kept, rows, notes = _run_missing(exp, cells, worlds, out, on_start, on_row)
             notes[:0] = lock.notes
+            if exp.overwrite:  # the old sweep's figures would stand beside the new ones
+                _drop_figures(out)
             summary = summarize(cells, rows)
             files = [out / "results.csv", out / "summary.csv", out / "report.md"]
             write_summary(files[1], summary)
@@ -137,6 +139,14 @@ def run_experiment(
             f"{os_problem(out, err)} (results.csv keeps every finished run: --resume)"
         ) from None
     return Outcome(summary, len(todo), kept, notes, files + pictures, time.perf_counter() - t0)
+
+
+def _drop_figures(out: Path) -> None:
+    from .plots import FIGURES
+
+    for pattern in FIGURES:
+        for figure in out.glob(pattern):
+            figure.unlink()
 
 
 def make_folder(out: Path) -> None:
@@ -156,6 +166,7 @@ def _run_missing(exp, cells, worlds, out, on_start, on_row):
     with ResultStore(out / "results.csv").open(exp.resume, exp.overwrite) as store:
         tasks = exp.grid.tasks()
         _refuse_foreign_rows(store, {run_key(cells[i], s) for i, s in tasks})
+        _refuse_changed_setting(store, worlds, exp, out / "experiment.json")
         todo = [(i, s) for i, s in tasks if run_key(cells[i], s) not in store.keys]
         kept = len(tasks) - len(todo)
         _write_meta(out / "experiment.json", exp)
@@ -186,6 +197,32 @@ def _refuse_foreign_rows(store: ResultStore, keys: set) -> None:
             f"{store.path}: none of its {len(store.rows)} runs is in this sweep "
             f"(e.g. {example}); --resume finishes or extends the sweep a folder holds: "
             "give its options again (see experiment.json there), or use another --out"
+        )
+
+
+def _refuse_changed_setting(store: ResultStore, worlds, exp: Experiment, meta: Path) -> None:
+    """Resuming must not average runs that are not comparable into one cell: runs made
+    on a map file since edited (its free cells differ), or with start markers kept
+    where the new runs ignore them (or the other way round)."""
+    if not store.rows:
+        return
+    for row in store.rows:
+        world = worlds.get(row["map"])
+        if world is not None and row.get("free_cells") not in (None, "", str(world.free_cells)):
+            raise CslamError(
+                f"{store.path}: its runs on {row['map']} were made on a map of "
+                f"{row['free_cells']} free cells; it has {world.free_cells} now (the file "
+                "changed): finish the sweep into another --out, or start over with --overwrite"
+            )
+    try:
+        before = json.loads(meta.read_text(encoding="utf-8")).get("keep_markers")
+    except (OSError, ValueError, AttributeError):
+        return  # no readable record of the earlier sweep: nothing to compare
+    if isinstance(before, bool) and before != exp.keep_markers:
+        said = "with" if before else "without"
+        raise CslamError(
+            f"{store.path}: its runs were made {said} --keep-markers (see {meta.name}): "
+            "give the same options to resume, or use another --out"
         )
 
 
