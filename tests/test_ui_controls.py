@@ -133,6 +133,18 @@ def test_p_saves_a_screenshot_and_names_it(app, tmp_path):
     assert (tmp_path / "cslam-shot-002.png").is_file()
 
 
+def test_p_on_a_full_disk_says_so_and_leaves_no_file(app, tmp_path, monkeypatch):
+    """pygame's file writer had left an empty PNG and the banner said "saved"."""
+    from cslam_game import files
+    from tests.helpers import FullDisk
+
+    app.screenshot_dir = tmp_path
+    monkeypatch.setattr(files, "_write", FullDisk(100))
+    app.handle_event(key(pygame.K_p))
+    assert app.banner.error and "No space left on device" in app.banner.message
+    assert list(tmp_path.iterdir()) == [] and app.last_screenshot is None
+
+
 @pytest.mark.parametrize("k", [pygame.K_ESCAPE, pygame.K_q])
 def test_escape_and_q_quit(app, k):
     app.handle_event(key(k))

@@ -20,6 +20,7 @@ from . import controls, hud, inspector_view, layout, legend, palette, panels_vie
 from .controller import Controller
 from .hud import Status, Text
 from .inspector import Inspector
+from .modes import save_png
 from .panels_view import Entry, PanelsView
 from .snapshot import Snapshot
 from .truemap_view import TrueMapView
@@ -359,9 +360,9 @@ class App(Controller):
                 break
         self.draw()
         try:
-            pygame.image.save(self.screen, str(path))
-        except (pygame.error, OSError) as err:
-            self.show_banner(f"cannot save {path}: {err}")
+            save_png(self.screen, str(path))  # whole or not at all (a full disk says so)
+        except CslamError as err:
+            self.show_banner(str(err))
             return path
         self.last_screenshot = path
         self.show_banner(f"saved screenshot {path}", error=False)
