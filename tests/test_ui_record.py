@@ -187,3 +187,25 @@ def test_frame_times_are_rounded_to_hundredths(tmp_path, frame_ms, stored):
     recorder.add(flat_frame(2))
     recorder.save()
     assert frames_read(tmp_path / "run.gif")[0][1] == stored
+
+
+def gradient(inverted: bool = False) -> pygame.Surface:
+    """Thousands of colours: each frame's palette is full."""
+    y, x = np.mgrid[0:120, 0:160]
+    pixels = np.stack([x * 255 // 159, y * 255 // 119, (x + y) * 255 // 278], axis=2)
+    pixels = (255 - pixels if inverted else pixels).astype(np.uint8)
+    return pygame.surfarray.make_surface(pixels.transpose(1, 0, 2))
+
+
+def test_a_full_palette_never_shows_through_to_the_frame_before(tmp_path):
+    """After the first frame one palette index means "unchanged" (transparent): no real
+    colour may take it, or those pixels would show the frame before."""
+    recorder = GifRecorder(tmp_path / "run.gif")
+    first, second = gradient(), gradient(inverted=True)
+    recorder.add(first)
+    recorder.add(second)
+    recorder.save()
+    got = frames_read(tmp_path / "run.gif")
+    for (image, _), surface in zip(got, (first, second)):
+        error = np.abs(image.astype(int) - pixels_of(surface).astype(int))
+        assert error.mean() < 8 and error.max() < 64  # quantized, never the other frame

@@ -145,9 +145,10 @@ def _hold_image():
 
 
 def _palette_image(pixels: np.ndarray, box: tuple[int, int, int, int], before=None):
-    """The box of the frame reduced to a palette; with the frame ``before``, its
-    pixels that did not change are the transparent ``UNCHANGED`` (the canvas shows
-    them through, and runs of one index cost next to nothing to compress)."""
+    """The box of the frame reduced to a palette. After the first frame (``before``: the
+    frame before) its colours are 255 and the pixels that did not change are the
+    transparent ``UNCHANGED`` (the canvas shows them through, and runs of one index cost
+    next to nothing to compress)."""
     from PIL import Image
 
     left, top, right, bottom = box
@@ -158,7 +159,8 @@ def _palette_image(pixels: np.ndarray, box: tuple[int, int, int, int], before=No
     image = rgb.quantize(colors=UNCHANGED, method=Image.Quantize.FASTOCTREE)
     palette = (image.getpalette() or [])[: 3 * UNCHANGED]
     index = np.array(image)
-    index[before[top:bottom, left:right] == part] = UNCHANGED
+    if before.shape == pixels.shape:  # (a new size: every pixel is new)
+        index[before[top:bottom, left:right] == part] = UNCHANGED
     image = Image.fromarray(index, "P")
     image.putpalette(palette + [0] * (3 * 256 - len(palette)))
     return image
