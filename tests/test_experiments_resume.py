@@ -186,13 +186,37 @@ def test_resume_refuses_runs_made_on_a_map_since_edited(tmp_path, capsys):
             "--out", tmp_path / "out"]  # fmt: skip
     assert cli(*args, "--runs", "2") == 0
     before = (tmp_path / "out" / "results.csv").read_bytes()
-    world.write_text(SMALL.replace("#.#.#.#", "#.###.#"))  # one free cell fewer
+    for edited in (
+        SMALL.replace("#.#.#.#", "#.###.#"),  # one free cell fewer
+        SMALL.replace("#.#.#.#", "#..##.#"),  # a wall moved: as many free cells
+    ):
+        world.write_text(edited)
+        capsys.readouterr()
+        assert cli(*args, "--runs", "4", "--resume") == 2
+        err = capsys.readouterr().err
+        assert "made on another version of that map (its cells differ)" in err
+        assert err.count("\n") == 1
+        assert (tmp_path / "out" / "results.csv").read_bytes() == before  # nothing added
+    assert cli(*args, "--runs", "4", "--overwrite") == 0
+
+
+def test_resume_of_an_older_folder_compares_the_free_cells(tmp_path, capsys):
+    """A folder from before the maps' digests were recorded: the rows' free cells."""
+    import json
+
+    world = tmp_path / "small.txt"
+    world.write_text(SMALL)
+    out = tmp_path / "out"
+    args = ["experiment", "sweep", "--maps", world, "--robots", "2", "--no-plots", "--quiet",
+            "--out", out]  # fmt: skip
+    assert cli(*args, "--runs", "2") == 0
+    meta = json.loads((out / "experiment.json").read_text())
+    del meta["map_digests"]
+    (out / "experiment.json").write_text(json.dumps(meta))
+    world.write_text(SMALL.replace("#.#.#.#", "#.###.#"))
     capsys.readouterr()
     assert cli(*args, "--runs", "4", "--resume") == 2
-    err = capsys.readouterr().err
-    assert "made on a map of 13 free cells; it has 12 now" in err and err.count("\n") == 1
-    assert (tmp_path / "out" / "results.csv").read_bytes() == before  # nothing added
-    assert cli(*args, "--runs", "4", "--overwrite") == 0
+    assert "(13 free cells then, 12 now)" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("first, then", [([], ["--keep-markers"]), (["--keep-markers"], [])])

@@ -1,5 +1,5 @@
 """A WS whose windows would not fit in memory for a world-sized map is refused up front,
-and the estimate it is refused by is what the windows really take."""
+and the estimate it is refused by bounds what the windows really take."""
 
 from __future__ import annotations
 
@@ -9,28 +9,59 @@ import pytest
 from cslam_game import SimConfig
 from cslam_game.core import window_table
 from cslam_game.core.local_map import LocalMap
+from cslam_game.core.matching import Need, Windows, pair_blocks
+from cslam_game.core.rotation import turn_stack
 from cslam_game.core.window_table import MAX_MAP_WINDOW_BYTES, WindowTable, window_bytes
 from cslam_game.core.world import WorldMap
 from cslam_game.errors import ConfigError
-from tests.helpers import run_cli
+from tests.helpers import kernel, run_cli
 
 
-def held_bytes(table: WindowTable, windows) -> int:
-    """What a map's windows hold: the table's rows and the candidate list's arrays."""
-    arrays = [table.cells, table.bits, table.informed, windows.rows, windows.cols, windows.cells]
-    arrays += [windows._onehot["bits"], windows._onehot["informed"]]
-    return sum(a.nbytes for a in arrays)
+def held_arrays(windows: Windows, seen: dict) -> None:
+    """Every array a window list holds, with what it derived and cached (sub-lists,
+    turn stacks), once each: what stays in memory with the map's version."""
+    for array in (windows.rows, windows.cols, windows.cells):
+        seen.setdefault(id(array), array)
+    for value in windows._onehot.values():
+        for item in value if isinstance(value, tuple) else (value,):
+            if isinstance(item, np.ndarray):
+                seen.setdefault(id(item), item)
+            elif isinstance(item, Windows):
+                held_arrays(item, seen)
+
+
+def matched_bytes(ws: int, turns: tuple[int, ...], compiled: bool) -> tuple[int, int]:
+    """(bytes held, estimate) for a fully known map after matching it both ways against
+    another with B turned: the table's arrays and every array its windows cached."""
+    rng = np.random.default_rng(ws)
+    maps = [LocalMap(rng.integers(-1, 16, (40, 52)).astype(np.int8), (0, 0)) for _ in "ab"]
+    tables = [WindowTable(ws) for _ in maps]
+    wa, wb = (t.windows(m, need=1) for t, m in zip(tables, maps))
+    assert len(wa.rows) == (40 - ws + 1) * (52 - ws + 1)  # every window a candidate
+    stack = turn_stack(wb, "thesis", turns)
+    floor = Need(ws * ws * 6 // 10)
+    with kernel("pairs_reaching", compiled):
+        list(pair_blocks(wa, None, stack.windows, None, floor))
+        list(pair_blocks(wb, None, wa, None, floor))
+        stack.windows.able(floor.cells)
+    seen: dict = {}
+    for table, windows in zip(tables, (wa, wb)):
+        for array in (table.cells, table.bits, table.informed):
+            seen.setdefault(id(array), array)
+        held_arrays(windows, seen)
+    held = sum(a.nbytes for a in seen.values())
+    return held, window_bytes((40, 52), ws) + window_bytes((40, 52), ws, len(turns))
 
 
 @pytest.mark.parametrize("ws", [3, 5, 8, 11])
-def test_the_estimate_is_what_a_fully_known_map_holds(ws):
-    rng = np.random.default_rng(ws)
-    grid = rng.integers(-1, 16, (40, 52)).astype(np.int8)  # walls and landmark values only
-    local = LocalMap(grid, (0, 0))
-    table = WindowTable(ws)
-    windows = table.windows(local, need=1)
-    assert len(windows.rows) == (40 - ws + 1) * (52 - ws + 1)  # every window a candidate
-    assert window_bytes(grid.shape, ws) == held_bytes(table, windows)
+@pytest.mark.parametrize("turns", [(0,), (0, 1, 2, 3)])
+@pytest.mark.parametrize("compiled", [False, True])
+def test_the_estimate_bounds_what_matched_maps_hold(ws, turns, compiled):
+    """What a map's windows hold once matched, counted array by array, is at most the
+    estimate; close to it with the compiled scorer, which large runs (the ones the bound
+    is for) load; the estimate counts that scorer's bit planes for every run."""
+    held, estimate = matched_bytes(ws, turns, compiled)
+    assert held <= estimate < (1.5 if compiled else 2.5) * held
 
 
 def open_world(side: int) -> WorldMap:
@@ -46,7 +77,7 @@ def test_a_ws_too_large_for_the_world_is_refused_with_the_largest_that_fits():
     message = str(info.value)
     fits = int(message.split("; WS ")[1].split()[0])
     assert message.startswith("WS 60 on open (700x700): a map's windows would take about ")
-    assert "more than the 2 GiB allowed" in message
+    assert f"more than the {MAX_MAP_WINDOW_BYTES >> 30} GiB allowed" in message
     assert window_bytes(shape, fits) <= MAX_MAP_WINDOW_BYTES < window_bytes(shape, fits + 1)
     SimConfig(ws=fits).check_world(world)  # accepted
 

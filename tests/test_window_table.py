@@ -27,16 +27,19 @@ def same_windows(got, expected) -> None:
 
 
 @settings(max_examples=80, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.integers(2, 6), st.integers(0, 36))
-def test_windows_kept_in_place_equal_windows_gathered_afresh(seed, ws, need):
+@given(st.integers(0, 2**32 - 1), st.integers(2, 6), st.integers(0, 36), st.sampled_from([1, 500]))
+def test_windows_kept_in_place_equal_windows_gathered_afresh(seed, ws, need, gather):
     """A map grows (in every direction), is edited in few and in many cells, is
     written to without its log, and is swapped for another map: after each, the
-    table's windows are ``candidate_windows`` exactly."""
+    table's windows are ``candidate_windows`` exactly, whether the rows are rewritten
+    in slices of one window or a few (``GATHER_BYTES``) or, by default, at once."""
     rng = np.random.default_rng(seed)
     table = WindowTable(ws)
     local = LocalMap(rng.choice(CODES, size=(3, 3)).astype(np.int8), (1, 1))
     small = mock.patch.object(window_table, "TABLE_MIN", 0)  # keep rows even on tiny maps
     small.start()
+    sliced = mock.patch.object(window_table, "GATHER_BYTES", gather)
+    sliced.start()
     for round_ in range(14):
         edits = int(rng.choice([1, 3, 60]))  # few (boxes marked one by one) or many cells
         for _ in range(edits):
@@ -49,6 +52,7 @@ def test_windows_kept_in_place_equal_windows_gathered_afresh(seed, ws, need):
         if round_ == 11:  # another map in the same table
             local = LocalMap(rng.choice(CODES, size=local.shape).astype(np.int8), (2, 2))
         same_windows(table.windows(local, need), candidate_windows(local.grid, ws, need))
+    sliced.stop()
     small.stop()
 
 

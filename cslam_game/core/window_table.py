@@ -23,8 +23,10 @@ from .matching import Windows, box_sums, candidate_windows, pack_bits, window_of
 #: bytes one map's windows may take at most (``window_bytes``); a run whose world-sized
 #: map would need more is refused before it starts (``SimConfig.check_world``): the
 #: windows grow with the map times WS², so a large WS on a large map would otherwise
-#: run until the machine ran out of memory (WS 64 on a 2048x2048 map: ~40 GB a map)
-MAX_MAP_WINDOW_BYTES = 2 << 30
+#: run until the machine ran out of memory (WS 64 on a 2048x2048 map: ~55 GiB a map).
+#: Every game setting (WS 2-8, either heading mode) fits on the largest map (2048 a
+#: side: 3.8 GiB at WS 8 with random headings)
+MAX_MAP_WINDOW_BYTES = 4 << 30
 
 #: bytes of the transient a rewrite of rows gathers at once (each cell's int64 offset into
 #: the grid, its packed-bit flags): a new map's table is written in slices of this size,
@@ -89,7 +91,7 @@ class WindowTable:
             stale = self._moved(local, bounds)
             self.moved = (self.cursor, self.bounds, stale)
         index = np.flatnonzero(stale)
-        step = max(1, GATHER_BYTES // (9 * ws * ws))  # (an int64 offset and a bit flag a cell)
+        step = max(1, GATHER_BYTES // (12 * ws * ws))  # (a cell's int64 offset, 4 flag bytes)
         for start in range(0, len(index), step):
             part = index[start : start + step]
             rows, cols = np.divmod(part, w - ws + 1)
@@ -155,15 +157,20 @@ def touched_windows(local: LocalMap, cursor: int, old_bounds, ws: int) -> np.nda
 
 
 def window_bytes(shape: tuple[int, int], ws: int, turns: int = 1) -> int:
-    """Bytes the windows of a map of ``shape`` hold at WS ``ws``: the table's row per
-    window position (cells, packed bits, informed count), the current version's
-    candidate list (as much again, with corners), and with ``turns`` > 1 its stack of
-    turned windows (cells and corners per turn). Every position counted: late in a
-    run nearly every window holds enough informative cells to be a candidate."""
+    """Bytes the windows of a map of ``shape`` may hold at WS ``ws`` once matched: the
+    table's row per window position (cells, packed bits, informed count), the current
+    version's candidate list (corners, cells, bits, count, and what the matchers derive
+    from it: sure cells for numpy's scorer or bit planes for the compiled one), and
+    with ``turns`` > 1 its stack of turned windows (as much again per turn).
+    Every position counted: late in a run nearly every window is a candidate."""
     positions = max(shape[0] - ws + 1, 0) * max(shape[1] - ws + 1, 0)
-    row = ws * ws + 8 * _words(ws) + 8
-    stacked = turns * (ws * ws + 16) if turns > 1 else 0
-    return positions * (2 * row + 16 + stacked)
+    cells, bits = ws * ws, 8 * _words(ws)
+    row = cells + bits + 8
+    planes = 8 * (2 + 7) * -(-cells // 64)  # wall, landmark and up to 7 value-bit planes
+    derived = max(cells, planes)  # a run scores with one of the two
+    listed = 16 + row + derived
+    stacked = turns * listed if turns > 1 else 0
+    return positions * (row + listed + stacked)
 
 
 def _words(ws: int) -> int:

@@ -11,12 +11,15 @@ Files in the output folder:
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from .. import __version__
 from ..errors import CslamError
@@ -119,10 +122,10 @@ def run_experiment(
     make_folder(out)
     try:
         with FolderLock(out, exp.command) as lock:  # one sweep per folder at a time
+            if exp.overwrite:  # the old sweep's figures would stand beside the new ones (and
+                _drop_figures(out)  # do, should this one be stopped and then resumed)
             todo, kept, rows, notes = _run_missing(exp, cells, worlds, out, on_start, on_row)
             notes[:0] = lock.notes
-            if exp.overwrite:  # the old sweep's figures would stand beside the new ones
-                _drop_figures(out)
             summary = summarize(cells, rows)
             files = [out / "results.csv", out / "summary.csv", out / "report.md"]
             write_summary(files[1], summary)
@@ -169,7 +172,7 @@ def _run_missing(exp, cells, worlds, out, on_start, on_row):
         _refuse_changed_setting(store, worlds, exp, out / "experiment.json")
         todo = [(i, s) for i, s in tasks if run_key(cells[i], s) not in store.keys]
         kept = len(tasks) - len(todo)
-        _write_meta(out / "experiment.json", exp)
+        _write_meta(out / "experiment.json", exp, worlds)
         if not todo and on_start:
             on_start(0, kept)
         if todo:
@@ -201,32 +204,55 @@ def _refuse_foreign_rows(store: ResultStore, keys: set) -> None:
 
 
 def _refuse_changed_setting(store: ResultStore, worlds, exp: Experiment, meta: Path) -> None:
-    """Resuming must not average runs that are not comparable into one cell: runs made
-    on a map file since edited (its free cells differ), or with start markers kept
-    where the new runs ignore them (or the other way round)."""
+    """Resuming must not average runs that are not comparable into one cell: runs made on
+    a map file since edited, or with start markers kept where the new runs ignore them
+    (or the other way round). ``meta``: the folder's ``experiment.json`` as the earlier
+    sweep left it."""
     if not store.rows:
         return
+    try:
+        before = json.loads(meta.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        before = {}
+    before = before if isinstance(before, dict) else {}
+    said = before.get("keep_markers")
+    if isinstance(said, bool) and said != exp.keep_markers:
+        raise CslamError(
+            f"{store.path}: its runs were made {'with' if said else 'without'} "
+            f"--keep-markers (see {meta.name}): give the same options to resume, "
+            "or use another --out"
+        )
+    _refuse_changed_maps(store, worlds, before.get("map_digests") or {})
+
+
+def _refuse_changed_maps(store: ResultStore, worlds, digests: dict) -> None:
+    """By the maps' digests the earlier sweep recorded, else (older folders) by each
+    row's count of free cells."""
+    for spec, world in worlds.items():
+        if digests.get(spec) not in (None, map_digest(world)):
+            raise _changed(store, spec, "its cells differ")
     for row in store.rows:
         world = worlds.get(row["map"])
-        if world is not None and row.get("free_cells") not in (None, "", str(world.free_cells)):
-            raise CslamError(
-                f"{store.path}: its runs on {row['map']} were made on a map of "
-                f"{row['free_cells']} free cells; it has {world.free_cells} now (the file "
-                "changed): finish the sweep into another --out, or start over with --overwrite"
-            )
-    try:
-        before = json.loads(meta.read_text(encoding="utf-8")).get("keep_markers")
-    except (OSError, ValueError, AttributeError):
-        return  # no readable record of the earlier sweep: nothing to compare
-    if isinstance(before, bool) and before != exp.keep_markers:
-        said = "with" if before else "without"
-        raise CslamError(
-            f"{store.path}: its runs were made {said} --keep-markers (see {meta.name}): "
-            "give the same options to resume, or use another --out"
-        )
+        if world is not None and row["free_cells"] != str(world.free_cells):
+            raise _changed(store, row["map"], f"{row['free_cells']} free cells then, "
+                           f"{world.free_cells} now")  # fmt: skip
 
 
-def _write_meta(path: Path, exp: Experiment) -> None:
+def _changed(store: ResultStore, spec: str, how: str) -> CslamError:
+    return CslamError(
+        f"{store.path}: its runs on {spec} were made on another version of that map "
+        f"({how}): finish the sweep into another --out, or start over with --overwrite"
+    )
+
+
+def map_digest(world) -> str:
+    """A map's cells (and start markers) as a short hash, recorded with a sweep."""
+    digest = hashlib.sha256(repr((world.free.shape, sorted(world.markers.items()))).encode())
+    digest.update(np.packbits(world.free).tobytes())
+    return digest.hexdigest()[:16]
+
+
+def _write_meta(path: Path, exp: Experiment, worlds) -> None:
     meta = {
         "kind": exp.kind,
         "command": exp.command,
@@ -238,5 +264,6 @@ def _write_meta(path: Path, exp: Experiment) -> None:
         "executor": exp.executor,
         "jobs": exp.jobs,
         "keep_markers": exp.keep_markers,
+        "map_digests": {spec: map_digest(world) for spec, world in worlds.items()},
     }
     replace_file(path, (json.dumps(meta, indent=2) + "\n").encode("utf-8"))  # whole or old
