@@ -25,13 +25,13 @@ def game() -> int:
 
 
 def _run(module: str, name: str) -> int:
-    before = signal.signal(signal.SIGTERM, _terminated)
+    before = signal.signal(signal.SIGTERM, terminate)
     try:
         main = importlib.import_module(module).main
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    except _Terminated:
+    except Terminated:
         print(f"{name}: stopped (SIGTERM); nothing done", file=sys.stderr)
         return 143
     finally:  # (the default again: SDL, for one, takes SIGTERM only where none is set)
@@ -39,9 +39,24 @@ def _run(module: str, name: str) -> int:
     return main()
 
 
-class _Terminated(Exception):
-    """SIGTERM arrived while the command was being imported."""
+class Terminated(BaseException):
+    """SIGTERM, raised where the program stood. A ``BaseException``, as
+    ``KeyboardInterrupt`` is: no ``except Exception`` on the way may swallow it."""
 
 
-def _terminated(signum, frame) -> None:
-    raise _Terminated
+def terminate(signum, frame) -> None:
+    """A SIGTERM handler: stop the way Ctrl-C does (the commands report it, exit 143)."""
+    raise Terminated
+
+
+def interrupt_within(err: BaseException) -> BaseException | None:
+    """The Ctrl-C or SIGTERM an exception stands for, if any. Raised while a compiled
+    kernel (numba) runs, the handler's exception comes out as a ``SystemError``
+    ("returned a result with an exception set") with the interrupt as its cause."""
+    seen: set[int] = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, (KeyboardInterrupt, Terminated)):
+            return err
+        seen.add(id(err))
+        err = err.__cause__ or err.__context__
+    return None

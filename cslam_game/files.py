@@ -52,8 +52,9 @@ def temp_beside(path: str | os.PathLike[str]) -> tuple[int, Path]:
     """A new, empty file in ``path``'s folder, named for it and this writer
     (``.NAME.PID-K.tmp``, never one that exists): its descriptor and path."""
     path = Path(path)
+    name = os.fsencode(path.name)[:TEMP_NAME_PART].decode(errors="ignore")  # (NAME_MAX)
     while True:
-        tmp = path.with_name(f".{path.name}.{os.getpid()}-{next(_TEMPS)}.tmp")
+        tmp = path.with_name(f".{name}.{os.getpid()}-{next(_TEMPS)}.tmp")
         try:
             return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644), tmp
         except FileExistsError:
@@ -69,3 +70,6 @@ def drop_temp(tmp: Path) -> None:
 
 
 _TEMPS = itertools.count()
+#: bytes of the target's name a temporary name keeps: with its dot, pid, count and suffix
+#: it stays within 255 (NAME_MAX), however long a legal target name is
+TEMP_NAME_PART = 200

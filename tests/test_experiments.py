@@ -316,3 +316,12 @@ def test_overwrite_drops_the_old_sweeps_figures(tmp_path, capsys):
     figures = sorted(p.name for p in out.glob("*.png"))
     assert "steps_vs_robots_map1.png" not in figures and "notes.png" in figures
     assert all("vs_ap" in name or name == "notes.png" for name in figures), figures
+
+
+def test_figure_names_stay_short_and_distinct_for_deep_paths():
+    from cslam_game.experiments.plots import map_names
+
+    deep = ["/a/" + "d" * 200 + "/map1.txt", "/b/" + "d" * 200 + "/map1.txt", "map1"]
+    names = map_names(deep)
+    assert len(set(names.values())) == 3 and names["map1"] == "map1"
+    assert all(len(f"steps_vs_robots_{n}.png") < 120 for n in names.values())

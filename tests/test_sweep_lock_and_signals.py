@@ -215,6 +215,8 @@ def _exit_code_of(child) -> int:
             child()
         except SystemExit as done:
             os._exit(int(done.code or 0))
+        except BaseException:  # never go on running pytest in the child
+            os._exit(98)
         os._exit(99)
     _, status = os.waitpid(pid, 0)
     return os.waitstatus_to_exitcode(status)
@@ -294,3 +296,18 @@ def test_a_sweep_interrupted_inside_a_compiled_kernel_says_so(tmp_path, capsys, 
         capsys, "experiment", "sweep", "--maps", "map1", "--runs", "1", "--out", tmp_path / "o"
     )
     assert code == 130 and "interrupted: finished runs are in" in err and "Traceback" not in err
+
+
+def test_a_worker_is_inside_a_run_exactly_while_it_runs_one(monkeypatch):
+    from cslam_game.experiments import executors
+
+    seen = []
+    monkeypatch.setattr(executors, "run_one", lambda *a: seen.append(executors._IN_RUN) or {})
+
+    class Cell:
+        map = "m"
+
+    monkeypatch.setattr(executors, "_CELLS", [Cell()])
+    monkeypatch.setattr(executors, "_WORLDS", {"m": None})
+    assert executors._pool_task((0, 0)) == {}
+    assert seen == [True] and executors._IN_RUN is False

@@ -340,3 +340,30 @@ def test_a_small_recording_shows_the_maps_not_the_settings_column(tmp_path):
     left = frame[60:300, 10:240]  # where the settings widgets would be
     wall = np.abs(left - np.array(palette.WALL)).max(axis=2) <= 12
     assert wall.mean() > 0.2  # the true map's walls fill the left of the frame
+
+
+@pytest.mark.parametrize("signalled, code, said", [("term", 143, "stopped (SIGTERM)"),
+                                                   ("int", 130, "interrupted")])  # fmt: skip
+def test_a_signal_inside_a_compiled_kernel_is_still_that_signal(
+    tmp_path, capsys, monkeypatch, signalled, code, said
+):
+    """numba reports a handler's exception raised inside a kernel as a SystemError with
+    the signal's exception as its cause: the game reports the signal, not a traceback."""
+    from cslam_game.entry import Terminated
+
+    def kernel_call(*args):
+        try:
+            raise Terminated if signalled == "term" else KeyboardInterrupt
+        except BaseException as err:
+            raise SystemError("returned a result with an exception set") from err
+
+    monkeypatch.setattr(app_module, "run_headless", kernel_call)
+    assert main(["--headless", "--steps", "1", "--screenshot", str(tmp_path / "x.png")]) == code
+    assert said in capsys.readouterr().err
+
+    def real_fault(*args):
+        raise SystemError("a real fault")
+
+    monkeypatch.setattr(app_module, "run_headless", real_fault)
+    with pytest.raises(SystemError, match="a real fault"):
+        main(["--headless", "--steps", "1", "--screenshot", str(tmp_path / "y.png")])

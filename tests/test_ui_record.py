@@ -209,3 +209,21 @@ def test_a_full_palette_never_shows_through_to_the_frame_before(tmp_path):
     for (image, _), surface in zip(got, (first, second)):
         error = np.abs(image.astype(int) - pixels_of(surface).astype(int))
         assert error.mean() < 8 and error.max() < 64  # quantized, never the other frame
+
+
+def test_a_name_as_long_as_the_file_system_allows_is_written(tmp_path):
+    """The temporary name beside it must fit too (a pid, a count and a suffix more)."""
+    out = tmp_path / ("r" * 251 + ".gif")  # 255 bytes: NAME_MAX
+    recorder = GifRecorder(out)
+    recorder.add(flat_frame(1))
+    recorder.save()
+    assert [p.name for p in tmp_path.iterdir()] == [out.name] and frames_read(out)
+
+
+def test_a_frame_of_another_size_is_refused(tmp_path):
+    recorder = GifRecorder(tmp_path / "run.gif")
+    recorder.add(flat_frame(1))
+    with pytest.raises(CslamError, match="keeps its first frame's size, not 640x400"):
+        recorder.add(flat_frame(2, (640, 400)))
+    recorder.discard()
+    assert list(tmp_path.iterdir()) == []

@@ -62,3 +62,9 @@ def test_replace_file_writes_text_and_bytes_whole(tmp_path):
     assert path.read_text(encoding="utf-8") == "é\n" * 10_000
     files.replace_file(path, b"\x00\x01")
     assert path.read_bytes() == b"\x00\x01"
+
+
+def test_a_name_as_long_as_the_file_system_allows_is_replaced_whole(tmp_path):
+    path = tmp_path / ("m" * 251 + ".txt")  # 255 bytes: NAME_MAX
+    files.replace_file(path, "a map\n")
+    assert path.read_text() == "a map\n" and [p.name for p in tmp_path.iterdir()] == [path.name]

@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 
+from ..entry import interrupt_within
 from ..errors import CslamError
 from . import experiment, maps, run
 from .options import OneLineParser as _Parser
@@ -51,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     except SystemError as err:
-        if not _interrupt_within(err):
+        if interrupt_within(err) is None:
             raise
         print("interrupted", file=sys.stderr)
         return 130
@@ -62,19 +63,6 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{err.filename}: " if err.filename else ""
         print(f"cslam {args.command}: error: {where}{err.strerror or err}", file=sys.stderr)
         return 2
-
-
-def _interrupt_within(err: BaseException) -> bool:
-    """Is this a Ctrl-C in disguise? Raised while a compiled kernel (numba) ran, the
-    signal's ``KeyboardInterrupt`` comes out as a ``SystemError`` ("returned a result
-    with an exception set") with the interrupt as its cause."""
-    seen = set()
-    while err is not None and id(err) not in seen:
-        if isinstance(err, KeyboardInterrupt):
-            return True
-        seen.add(id(err))
-        err = err.__cause__ or err.__context__
-    return False
 
 
 if __name__ == "__main__":  # pragma: no cover

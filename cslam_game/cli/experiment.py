@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..core import landmarks, planning
+from ..entry import interrupt_within
 from ..errors import CslamError
 from ..experiments.executors import (
     EXECUTORS,
@@ -241,11 +242,9 @@ def main(args: argparse.Namespace) -> int:
     try:
         with stop:
             outcome = run_experiment(exp, on_start=progress.start, on_row=progress.advance)
-    except (KeyboardInterrupt, SystemError) as err:
-        if isinstance(err, SystemError) and not stop.requested:
+    except (KeyboardInterrupt, SystemError) as caught:
+        if interrupt_within(caught) is None:  # a real SystemError
             raise
-        # (a SystemError: the signal's KeyboardInterrupt landed inside a compiled kernel,
-        # which numba reports as "returned a result with an exception set")
         progress.stop()
         print(
             f"interrupted: finished runs are in {exp.out / 'results.csv'}; "

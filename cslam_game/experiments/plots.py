@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import io
 import math
 import numbers
@@ -71,9 +72,16 @@ def map_names(maps: Sequence[str]) -> dict[str, str]:
     names = {}
     for stem, group in stems.items():
         for k, map_ in enumerate(group):
-            whole = _slug(map_) if len(group) > 1 else stem
+            whole = _short(_slug(map_)) if len(group) > 1 else _short(stem)
             names[map_] = whole if whole not in names.values() else f"{whole}_{k + 1}"
     return names
+
+
+def _short(name: str, most: int = 80) -> str:
+    """A name part short enough for a file name (a deep path's end and a hash of all)."""
+    if len(name) <= most:
+        return name
+    return f"{name[-(most - 9):]}_{hashlib.sha256(name.encode()).hexdigest()[:8]}"
 
 
 def _numeric(values: Sequence) -> bool:

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..cli.paths import check_out_file
+from ..entry import Terminated, interrupt_within, terminate
 from ..errors import CslamError
 from ..files import temp_beside
 from . import controls, layout, modes
@@ -147,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
             os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
             # before SDL starts: it takes SIGTERM for itself only where none is set, and
             # headless nobody reads the quit event it would post (the run went on)
-            signal.signal(signal.SIGTERM, modes.terminate)
+            signal.signal(signal.SIGTERM, terminate)
         from ..cli.options import config_from_args
 
         config = config_from_args(args)
@@ -167,10 +168,13 @@ def main(argv: list[str] | None = None) -> int:
     except modes.NoDisplay as err:
         print(f"cslam-game: error: {err}", file=sys.stderr)
         return 2
-    except modes.Terminated:
-        print("cslam-game: stopped (SIGTERM); nothing saved", file=sys.stderr)
-        return 143
-    except KeyboardInterrupt:
+    except (Terminated, KeyboardInterrupt, SystemError) as caught:
+        signalled = interrupt_within(caught)
+        if signalled is None:  # a real SystemError
+            raise
+        if isinstance(signalled, Terminated):
+            print("cslam-game: stopped (SIGTERM); nothing saved", file=sys.stderr)
+            return 143
         print("interrupted", file=sys.stderr)
         return 130
     finally:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import os
-import signal
 import sys
 from pathlib import Path
 
@@ -121,8 +120,7 @@ def run_headless(
     app = App(config, size, resizable=False, sidebar=sidebar)
     app.autoplay, app.paused = False, False
     recorder = GifRecorder(record, frame_ms) if record else None
-    stop = signal.signal(signal.SIGTERM, terminate)  # SDL's own handler would only queue it
-    try:
+    try:  # (SIGTERM: ``command.main`` set its handler before SDL started, and reports it)
         app.update(0.0)
         if recorder:
             recorder.add(app.draw())
@@ -137,31 +135,18 @@ def run_headless(
             print(f"wrote {screenshot} (step {app.snapshot.step}, {app.state_word()})")
         if recorder:
             recorder.save()
-            print(f"wrote {record} ({recorder.count} frames)")
+            print(f"wrote {record} ({recorder.count} pictures, one a step from step 0)")
         if not screenshot and not record:
             print(
                 f"step {app.snapshot.step}, {app.state_word()}; "
                 "nothing saved (use --screenshot or --record)"
             )
-    except Terminated:
-        print("cslam-game: stopped (SIGTERM); nothing saved", file=sys.stderr)
-        return 143
     finally:
-        signal.signal(signal.SIGTERM, stop)
         if recorder:
             recorder.discard()  # (after ``save`` nothing is left to drop)
         app.close()
         pygame.quit()
     return 0
-
-
-class Terminated(Exception):
-    """SIGTERM arrived while stepping headless."""
-
-
-def terminate(signum, frame) -> None:
-    """SIGTERM's handler while stepping headless."""
-    raise Terminated
 
 
 def save_png(surface: pygame.Surface, path: str) -> None:

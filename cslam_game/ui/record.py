@@ -52,6 +52,8 @@ class GifRecorder:
 
     def add(self, surface: pygame.Surface) -> None:
         w, h = surface.get_size()  # one 32-bit word a pixel: a pixel compares in one
+        if self._previous is not None and self._previous.shape != (h, w):
+            raise CslamError(f"{self.path}: a GIF keeps its first frame's size, not {w}x{h}")
         pixels = np.frombuffer(pygame.image.tobytes(surface, "RGBX"), np.uint32).reshape(h, w)
         box = _changed_box(self._previous, pixels)
         self.count += 1
@@ -123,9 +125,9 @@ class GifRecorder:
 
 def _changed_box(before: np.ndarray | None, now: np.ndarray) -> tuple[int, int, int, int] | None:
     """(left, top, right, bottom) of the pixels that differ (all of them for a first
-    frame or a new size), or None when none does."""
+    frame), or None when none does."""
     h, w = now.shape
-    if before is None or before.shape != now.shape:
+    if before is None:
         return 0, 0, w, h
     differs = before != now
     rows, cols = np.flatnonzero(differs.any(axis=1)), np.flatnonzero(differs.any(axis=0))
@@ -159,8 +161,7 @@ def _palette_image(pixels: np.ndarray, box: tuple[int, int, int, int], before=No
     image = rgb.quantize(colors=UNCHANGED, method=Image.Quantize.FASTOCTREE)
     palette = (image.getpalette() or [])[: 3 * UNCHANGED]
     index = np.array(image)
-    if before.shape == pixels.shape:  # (a new size: every pixel is new)
-        index[before[top:bottom, left:right] == part] = UNCHANGED
+    index[before[top:bottom, left:right] == part] = UNCHANGED
     image = Image.fromarray(index, "P")
     image.putpalette(palette + [0] * (3 * 256 - len(palette)))
     return image
