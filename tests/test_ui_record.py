@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-import tracemalloc
+from pathlib import Path
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
@@ -13,6 +13,8 @@ import pytest  # noqa: E402
 
 from cslam_game.errors import CslamError  # noqa: E402
 from cslam_game.ui.record import LAST_FRAME_MS, GifRecorder  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def flat_frame(seed: int, size=(320, 200)) -> pygame.Surface:
@@ -90,24 +92,43 @@ def test_a_changed_rectangle_is_all_a_frame_stores(tmp_path):
     assert (tmp_path / "moves.gif").stat().st_size < (tmp_path / "whole.gif").stat().st_size / 5
 
 
+RECORD_FRAMES = """
+import os, resource, sys
+os.environ["SDL_VIDEODRIVER"] = "dummy"
+import numpy as np, pygame
+from cslam_game.ui.record import GifRecorder
+rng = np.random.default_rng(0)
+frames = []
+for seed in range(3):
+    blocks = np.kron(rng.integers(0, 6, (40, 64)), np.ones((10, 10), int))
+    pixels = rng.integers(0, 256, (6, 3))[blocks]
+    frames.append(pygame.surfarray.make_surface(pixels.transpose(1, 0, 2).astype(np.uint8)))
+recorder = GifRecorder(sys.argv[1])
+for k in range(int(sys.argv[2])):
+    recorder.add(frames[k % 3])
+recorder.save()
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
 def test_memory_stays_one_frame_however_long_the_recording(tmp_path):
-    """Pillow's own writer held every frame until the end (~1 MB a frame at 1280x800)."""
+    """Peak memory of a process recording 10 and 130 frames of 640x400: Pillow's own
+    writer held every frame until the end (a quarter of a megabyte each here, ~30 MB
+    more for the longer one; Pillow's buffers are C memory, so the process's peak
+    resident size is what is measured)."""
+    import subprocess
+    import sys
 
-    def peak(frames: int) -> int:
-        recorder = GifRecorder(tmp_path / f"{frames}.gif")
-        surfaces = [flat_frame(seed, (640, 400)) for seed in range(3)]
-        tracemalloc.start()
-        for k in range(frames):
-            recorder.add(surfaces[k % 3])
-        recorder.save()
-        top = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        return top
+    def peak_kb(frames: int) -> int:
+        out = subprocess.run(
+            [sys.executable, "-c", RECORD_FRAMES, str(tmp_path / f"{frames}.gif"), str(frames)],
+            capture_output=True, text=True, check=True, cwd=ROOT,
+            env=dict(os.environ, PYTHONPATH=str(ROOT)),
+        )  # fmt: skip
+        return int(out.stdout.split()[-1])
 
-    short, long = peak(6), peak(60)
-    # 54 more frames of 0.25 MB each would be 14 MB; what varies is garbage (Pillow makes a
-    # class per frame written) waiting for the cyclic collector
-    assert long < short + 4_000_000
+    short, long = peak_kb(10), peak_kb(130)
+    assert long - short < 10_000, (short, long)
 
 
 def test_a_stopped_recording_leaves_the_old_file_and_no_part(tmp_path):
