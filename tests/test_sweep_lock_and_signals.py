@@ -311,3 +311,19 @@ def test_a_worker_is_inside_a_run_exactly_while_it_runs_one(monkeypatch):
     monkeypatch.setattr(executors, "_WORLDS", {"m": None})
     assert executors._pool_task((0, 0)) == {}
     assert seen == [True] and executors._IN_RUN is False
+
+
+def test_sigterm_outside_a_commands_own_handling_is_one_line(capsys, monkeypatch):
+    """A SIGTERM after a command's work (its handlers restored: e.g. while it prints its
+    result) had ended the process with -15 and no word."""
+    from cslam_game.cli import run as run_command
+
+    def prints_then_terminated(args):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5)
+
+    monkeypatch.setattr(run_command, "main", prints_then_terminated)
+    before = signal.getsignal(signal.SIGTERM)
+    code, _, err = run_cli(capsys, "run", "--map", "map1")
+    assert code == 143 and err == "cslam run: stopped (SIGTERM)\n"
+    assert signal.getsignal(signal.SIGTERM) is before  # restored

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 
-from ..entry import interrupt_within
+from ..entry import Terminated, interrupt_within, terminate
 from ..errors import CslamError
 from . import experiment, maps, run
 from .options import OneLineParser as _Parser
@@ -43,8 +45,13 @@ def main(argv: list[str] | None = None) -> int:
     args, extra = parser.parse_known_args(argv)
     if extra:  # the sub-command's own error, pointing at its own --help
         args.parser.error(f"unrecognized arguments: {' '.join(extra)}")
-    try:
+    main_thread = threading.current_thread() is threading.main_thread()  # (signals need it)
+    before = signal.signal(signal.SIGTERM, terminate) if main_thread else None
+    try:  # (a command's own ``Stop`` overrides that handler while it works)
         return int(args.func(args) or 0)
+    except Terminated:  # outside a command's own handling, e.g. while it prints its result
+        print(f"cslam {args.command}: stopped (SIGTERM)", file=sys.stderr)
+        return 143
     except CslamError as err:
         print(f"cslam {args.command}: error: {err}", file=sys.stderr)
         return 2
@@ -52,8 +59,12 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     except SystemError as err:
-        if interrupt_within(err) is None:
+        signalled = interrupt_within(err)
+        if signalled is None:
             raise
+        if isinstance(signalled, Terminated):
+            print(f"cslam {args.command}: stopped (SIGTERM)", file=sys.stderr)
+            return 143
         print("interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # e.g. `cslam maps list | head`: the reader left, not an error
@@ -63,6 +74,9 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{err.filename}: " if err.filename else ""
         print(f"cslam {args.command}: error: {where}{err.strerror or err}", file=sys.stderr)
         return 2
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, before)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -81,7 +81,7 @@ def _short(name: str, most: int = 80) -> str:
     """A name part short enough for a file name (a deep path's end and a hash of all)."""
     if len(name) <= most:
         return name
-    return f"{name[-(most - 9):]}_{hashlib.sha256(name.encode()).hexdigest()[:8]}"
+    return f"{name[-(most - 9) :]}_{hashlib.sha256(name.encode()).hexdigest()[:8]}"
 
 
 def _numeric(values: Sequence) -> bool:
