@@ -113,8 +113,8 @@ def trust_plot(out: Path, summary, swept) -> Path:
         ax_prec.plot(xs, [i["merge_precision"] for i in items], "o-", color=color, label=label)
         ax_fail.plot(xs, [i["wrong_final_rate"] * 100 for i in items], "o-", color=color,
                      label=f"{label}: wrong final map")  # fmt: skip
-        ax_fail.plot(xs, [i["stalled_rate"] * 100 for i in items], "s--", color=color,
-                     label=f"{label}: stalled")  # fmt: skip
+        stalled = [i["stalled_rate"] * 100 for i in items]  # hollow: a circle on it shows
+        ax_fail.plot(xs, stalled, "s--", color=color, mfc="none", ms=9, label=f"{label}: stalled")
         for ax in (ax_prec, ax_fail):
             ax.set_xticks(sorted(set(xs)), [fmt_value(v) for v in sorted(set(xs))])
     ax_steps.set(xlabel="AP", ylabel="steps to explore (mean, 95 % CI)", title="steps vs AP")
@@ -246,8 +246,9 @@ def line_plots(out: Path, summary, x, swept) -> list[Path]:
         xs = [i[x] for i in items]
         line = ax.plot(xs, [i["wrong_merge_rate"] * 100 for i in items], "o-", label=label)
         if any(i["stalled_rate"] > 0 for i in items):  # stalled runs, apart from capped ones
-            ax.plot(xs, [i["stalled_rate"] * 100 for i in items], "s--",
-                    color=line[0].get_color(), label=f"{label}: stalled")  # fmt: skip
+            stalled = [i["stalled_rate"] * 100 for i in items]  # hollow: a circle on it shows
+            ax.plot(xs, stalled, "s--", color=line[0].get_color(), mfc="none", ms=9,
+                    label=f"{label}: stalled")  # fmt: skip
         ax.set_xticks(sorted(set(xs)), [fmt_value(v) for v in sorted(set(xs))])
     ax.set(xlabel=x, ylabel="runs with a wrong merge (solid), stalled (dashed), %",
            title=f"wrong merges vs {x}")  # fmt: skip
