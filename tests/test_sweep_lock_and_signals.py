@@ -327,3 +327,29 @@ def test_sigterm_outside_a_commands_own_handling_is_one_line(capsys, monkeypatch
     code, _, err = run_cli(capsys, "run", "--map", "map1")
     assert code == 143 and err == "cslam run: stopped (SIGTERM)\n"
     assert signal.getsignal(signal.SIGTERM) is before  # restored
+
+
+def _stubborn_task(task):
+    """A run that ignores SIGTERM (as a worker the pool started too late to be told)."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    time.sleep(60)
+    return {}
+
+
+def test_a_stopped_pool_ends_even_when_a_worker_will_not(monkeypatch):
+    """The pool's own terminate waits for every worker; one that never ends would hang
+    the sweep (and hold its folder's lock) forever: it is killed after TERMINATE_S."""
+    from cslam_game.experiments import executors
+
+    monkeypatch.setattr(executors, "_pool_task", _stubborn_task)
+    monkeypatch.setattr(executors, "TERMINATE_S", 1.0)
+    t0 = time.monotonic()
+    try:
+        with executors.ProcessExecutor([], {}, 2) as pool:
+            pool.pool.imap_unordered(executors._pool_task, [(0, 0), (0, 1)], chunksize=1)
+            time.sleep(1.0)  # both workers are in their task
+            raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        pass
+    assert time.monotonic() - t0 < 15
+    assert executors.mp.active_children() == []

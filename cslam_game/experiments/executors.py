@@ -164,6 +164,14 @@ def _context():
     return mp.get_context("spawn")
 
 
+#: seconds the pool's own ``terminate`` gets before every worker left is killed: a worker
+#: the pool starts in place of one that just ended (the pool keeps its size) can miss
+#: the pool's SIGTERM and then wait forever for the task queue's lock, which ``terminate``
+#: itself holds, while the pool waits for it (a sweep left hung for half an hour by a
+#: SIGTERM to its process group on a loaded machine)
+TERMINATE_S = 5.0
+
+
 class ProcessExecutor:
     """A ``multiprocessing`` pool of ``jobs`` worker processes (the default)."""
 
@@ -190,9 +198,22 @@ class ProcessExecutor:
     def __exit__(self, exc_type, *exc) -> None:
         if exc_type is None:
             self.pool.close()
-        else:
+            self.pool.join()
+            return
+        stopping = threading.Thread(target=self._terminate, daemon=True)
+        stopping.start()
+        stopping.join(TERMINATE_S)
+        while stopping.is_alive():  # a worker that will not end: see ``TERMINATE_S``
+            for child in mp.active_children():
+                child.kill()
+            stopping.join(0.5)
+
+    def _terminate(self) -> None:
+        try:
             self.pool.terminate()
-        self.pool.join()
+            self.pool.join()
+        except Exception:  # (a worker killed under it: the sweep is stopping anyway)
+            logging.getLogger(__name__).debug("pool terminate", exc_info=True)
 
     def run(self, tasks: Sequence[Task]) -> Iterator[dict[str, str]]:
         if not tasks:
