@@ -325,3 +325,23 @@ def test_figure_names_stay_short_and_distinct_for_deep_paths():
     names = map_names(deep)
     assert len(set(names.values())) == 3 and names["map1"] == "map1"
     assert all(len(f"steps_vs_robots_{n}.png") < 120 for n in names.values())
+
+
+def test_a_panel_with_nothing_to_show_says_no_data(tmp_path, capsys, monkeypatch):
+    """max_steps 0: no run explores, so "steps to explore" has no point at all; the panel
+    says so instead of an empty scale around zero."""
+    from cslam_game.experiments import plots
+
+    made, real_finish = [], plots._finish
+
+    def finish(fig, axes, path):
+        made.extend(axes)
+        return real_finish(fig, axes, path)
+
+    monkeypatch.setattr(plots, "_finish", finish)
+    code, _, _ = cli(capsys, "experiment", "sweep", "--maps", "map1", "--max-steps", 0, 5,
+                     "--runs", 2, "--out", tmp_path / "o", "--quiet")  # fmt: skip
+    assert code == 0
+    said = {ax.get_title(): [t.get_text() for t in ax.texts] for ax in made}
+    assert said["steps vs max_steps"] == ["no data"]
+    assert said["compute time vs max_steps"] == []

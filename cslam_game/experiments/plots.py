@@ -44,12 +44,22 @@ def _save(fig: Figure, path: Path) -> Path:
 
 
 def _finish(fig: Figure, axes, path: Path) -> Path:
-    """Grid on every axis, the legend on the first, then lay out and save."""
+    """Grid on every axis, the legend on the first, a word on an axis with nothing to
+    show (an empty panel with a made-up scale reads as a fault), then lay out and save."""
     for ax in axes:
         ax.grid(alpha=0.3)
+        if not _has_data(ax):  # (e.g. steps to explore when no run explored its map)
+            ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center",
+                    color="0.4")  # fmt: skip
+            ax.set_yticks([])
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def _has_data(ax) -> bool:
+    """Does any line or error bar on the axis have a finite point?"""
+    return any(math.isfinite(float(y)) for line in ax.get_lines() for y in line.get_ydata())
 
 
 def _slug(text: str) -> str:
