@@ -28,12 +28,8 @@ def _run(module: str, name: str) -> int:
     before = signal.signal(signal.SIGTERM, terminate)
     try:
         main = importlib.import_module(module).main
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
-    except Terminated:
-        print(f"{name}: stopped (SIGTERM); nothing done", file=sys.stderr)
-        return 143
+    except (KeyboardInterrupt, Terminated) as caught:
+        return stopped_by(caught, name, "; nothing done")
     finally:  # (the default again: SDL, for one, takes SIGTERM only where none is set)
         signal.signal(signal.SIGTERM, before)
     return main()
@@ -60,3 +56,17 @@ def interrupt_within(err: BaseException) -> BaseException | None:
         seen.add(id(err))
         err = err.__cause__ or err.__context__
     return None
+
+
+def stopped_by(caught: BaseException, name: str, done: str = "") -> int | None:
+    """Say what stopped the command, if a Ctrl-C or SIGTERM did (``interrupt_within``),
+    and give its exit code (130, 143); None when ``caught`` is a real error. ``done``:
+    what the SIGTERM line adds (e.g. "; nothing saved")."""
+    signalled = interrupt_within(caught)
+    if signalled is None:
+        return None
+    if isinstance(signalled, Terminated):
+        print(f"{name}: stopped (SIGTERM){done}", file=sys.stderr)
+        return 143
+    print("interrupted", file=sys.stderr)
+    return 130

@@ -8,7 +8,7 @@ import signal
 import sys
 import threading
 
-from ..entry import Terminated, interrupt_within, terminate
+from ..entry import Terminated, stopped_by, terminate
 from ..errors import CslamError
 from . import experiment, maps, run
 from .options import OneLineParser as _Parser
@@ -49,24 +49,15 @@ def main(argv: list[str] | None = None) -> int:
     before = signal.signal(signal.SIGTERM, terminate) if main_thread else None
     try:  # (a command's own ``Stop`` overrides that handler while it works)
         return int(args.func(args) or 0)
-    except Terminated:  # outside a command's own handling, e.g. while it prints its result
-        print(f"cslam {args.command}: stopped (SIGTERM)", file=sys.stderr)
-        return 143
     except CslamError as err:
         print(f"cslam {args.command}: error: {err}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
-    except SystemError as err:
-        signalled = interrupt_within(err)
-        if signalled is None:
+    except (Terminated, KeyboardInterrupt, SystemError) as caught:
+        # (SIGTERM outside a command's own handling, e.g. while it prints its result)
+        code = stopped_by(caught, f"cslam {args.command}")
+        if code is None:  # a real SystemError
             raise
-        if isinstance(signalled, Terminated):
-            print(f"cslam {args.command}: stopped (SIGTERM)", file=sys.stderr)
-            return 143
-        print("interrupted", file=sys.stderr)
-        return 130
+        return code
     except BrokenPipeError:  # e.g. `cslam maps list | head`: the reader left, not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..cli.paths import check_out_file
-from ..entry import Terminated, interrupt_within, terminate
+from ..entry import Terminated, stopped_by, terminate
 from ..errors import CslamError
 from ..files import temp_beside
 from . import controls, layout, modes
@@ -169,14 +169,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"cslam-game: error: {err}", file=sys.stderr)
         return 2
     except (Terminated, KeyboardInterrupt, SystemError) as caught:
-        signalled = interrupt_within(caught)
-        if signalled is None:  # a real SystemError
+        code = stopped_by(caught, "cslam-game", "; nothing saved")
+        if code is None:  # a real SystemError
             raise
-        if isinstance(signalled, Terminated):
-            print("cslam-game: stopped (SIGTERM); nothing saved", file=sys.stderr)
-            return 143
-        print("interrupted", file=sys.stderr)
-        return 130
+        return code
     finally:
         signal.signal(signal.SIGTERM, stop)
 
