@@ -217,3 +217,32 @@ def test_kernels_are_ready_for_every_call_a_run_makes(monkeypatch):
     simulate(SimConfig(**config, max_steps=120))
     simulate(SimConfig(**config, headings="random", max_steps=120))
     assert {name: set(kernels.compiled(name).signatures) for name in names} == ready
+
+
+def test_a_process_loads_kernels_only_while_no_other_one_does(tmp_path):
+    """numba's cache breaks when processes write it at once (a data file listed under
+    another signature's key; the process that loads it crashes): a process loading a
+    kernel waits while another holds the kernels' cache lock, and goes on once it is
+    released (here: it finds the mark written just before the release)."""
+    import fcntl
+    import time
+
+    mark = tmp_path / "released"
+    code = (
+        "import pathlib, sys; from cslam_game.core import kernels; print(kernels.CACHE_LOCK,"
+        " flush=True); kernels.compiled('packed'); print(pathlib.Path(sys.argv[1]).exists())"
+    )
+    env = dict(os.environ, TMPDIR=str(tmp_path))
+    env.pop("CSLAM_NO_NUMBA", None)
+    lock = tmp_path / f"cslam-game-kernels-{os.getuid()}.lock"
+    with open(lock, "a") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        child = subprocess.Popen(
+            [sys.executable, "-c", code, str(mark)], env=env, stdout=subprocess.PIPE, text=True
+        )
+        assert child.stdout.readline().strip() == str(lock)  # up, numba about to load
+        time.sleep(3)  # (a process that did not wait loads a cached kernel in ~1 s)
+        mark.touch()
+    out, _ = child.communicate(timeout=120)
+    assert child.returncode == 0
+    assert out.split() == ["True"]

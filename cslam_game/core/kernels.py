@@ -11,7 +11,10 @@ import of numba, paid only by runs that use a kernel).
 from __future__ import annotations
 
 import os
+import tempfile
 import types
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -31,10 +34,41 @@ def compiled(name: str):
         except ImportError:
             _compiled[name] = None
         else:
-            kernel = _jit(njit, globals()[f"_{name}"])
-            _warm(name, kernel)
+            with _cache_lock():
+                kernel = _jit(njit, globals()[f"_{name}"])
+                _warm(name, kernel)
             _compiled[name] = kernel
     return _compiled[name]
+
+
+@contextmanager
+def _cache_lock() -> Iterator[None]:
+    """Hold the kernels' cache lock while numba compiles or loads them (``_warm`` makes
+    every signature the engine passes; the tests check no other is ever compiled).
+
+    numba's cache is not safe for processes that write it at once (numba issue 4807):
+    a data file can end up listed under another signature's key, and a process that
+    loads it crashes (measured: "munmap_chunk(): invalid pointer"). A sweep's workers
+    and the test suite start processes together, on a fresh install with a cold cache.
+    One lock per user (``CACHE_LOCK``), released by the system if its holder dies;
+    without ``fcntl`` (Windows) or a writable temporary folder, no lock.
+    """
+    try:
+        import fcntl
+
+        handle = open(CACHE_LOCK, "a")  # noqa: SIM115 (closed below, lock and all)
+    except (ImportError, OSError):
+        yield
+        return
+    with handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
+
+
+#: the file ``_cache_lock`` locks
+CACHE_LOCK = os.path.join(
+    tempfile.gettempdir(), f"cslam-game-kernels-{getattr(os, 'getuid', lambda: 0)()}.lock"
+)
 
 
 def _warm(name: str, kernel) -> None:
