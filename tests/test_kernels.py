@@ -219,30 +219,90 @@ def test_kernels_are_ready_for_every_call_a_run_makes(monkeypatch):
     assert {name: set(kernels.compiled(name).signatures) for name in names} == ready
 
 
-def test_a_process_loads_kernels_only_while_no_other_one_does(tmp_path):
-    """numba's cache breaks when processes write it at once (a data file listed under
-    another signature's key; the process that loads it crashes): a process loading a
-    kernel waits while another holds the kernels' cache lock, and goes on once it is
-    released (here: it finds the mark written just before the release)."""
+def load_while_locked(tmp_path, hold_s: float, wait_s: float | None = None) -> list[str]:
+    """A child process loads a kernel while this one holds the kernels' cache lock for
+    ``hold_s`` seconds (``wait_s``: the child's ``LOCK_WAIT_S``); the child prints whether
+    the mark written just before the release existed once its kernel was loaded."""
     import fcntl
     import time
 
     mark = tmp_path / "released"
     code = (
-        "import pathlib, sys; from cslam_game.core import kernels; print(kernels.CACHE_LOCK,"
-        " flush=True); kernels.compiled('packed'); print(pathlib.Path(sys.argv[1]).exists())"
+        "import pathlib, sys; from cslam_game.core import kernels;"
+        + ("" if wait_s is None else f"kernels.LOCK_WAIT_S = {wait_s};")
+        + "print(kernels.CACHE_LOCK, flush=True); kernels.compiled('packed');"
+        " print(pathlib.Path(sys.argv[1]).exists())"
     )
     env = dict(os.environ, TMPDIR=str(tmp_path))
     env.pop("CSLAM_NO_NUMBA", None)
-    lock = tmp_path / f"cslam-game-kernels-{os.getuid()}.lock"
+    lock = tmp_path / os.path.basename(kernels.CACHE_LOCK)  # (same install and user)
     with open(lock, "a") as held:
         fcntl.flock(held, fcntl.LOCK_EX)
         child = subprocess.Popen(
             [sys.executable, "-c", code, str(mark)], env=env, stdout=subprocess.PIPE, text=True
         )
         assert child.stdout.readline().strip() == str(lock)  # up, numba about to load
-        time.sleep(3)  # (a process that did not wait loads a cached kernel in ~1 s)
+        end = time.monotonic() + hold_s
+        while time.monotonic() < end and child.poll() is None:
+            time.sleep(0.05)
         mark.touch()
     out, _ = child.communicate(timeout=120)
     assert child.returncode == 0
-    assert out.split() == ["True"]
+    return out.split()
+
+
+def test_a_process_loads_kernels_only_while_no_other_one_does(tmp_path):
+    """numba's cache breaks when processes write it at once (a data file listed under
+    another signature's key; the process that loads it runs the wrong code): a process
+    loading a kernel waits while another holds the kernels' cache lock, and goes on
+    once it is released (it finds the mark written just before the release)."""
+    # (a process that did not wait loads a cached kernel in ~1 s)
+    assert load_while_locked(tmp_path, hold_s=3) == ["True"]
+
+
+def test_a_stopped_lock_holder_delays_kernels_but_never_blocks_them(tmp_path):
+    """A holder stopped with Ctrl-Z would keep the lock for ever: a process waits for it
+    ``LOCK_WAIT_S`` at most, then loads its kernel without the lock."""
+    assert load_while_locked(tmp_path, hold_s=60, wait_s=1) == ["False"]
+
+
+def test_every_warming_call_is_valid_input_for_the_plain_twins():
+    """``_warm`` runs each kernel once on tiny inputs, compiled without bounds checks: an
+    input that runs off its arrays corrupts the process's memory (an unwalled grid for
+    the search did: glibc aborted later, far from the cause). The plain-Python twins
+    check every index, so the same calls on them must not raise."""
+    twins = {
+        "bfs_to_yellow": kernels.bfs_to_yellow_py,
+        "packed": kernels.packed_py,
+        "pairs_reaching": kernels.pairs_reaching_py,
+        "clean_overlap": kernels.clean_overlap_py,
+        "clean_overlaps": kernels.clean_overlaps_py,
+    }
+    with np.errstate(over="ignore"):  # (the popcount's multiply wraps, on purpose)
+        for name, twin in twins.items():
+            kernels._warm(name, twin)
+
+
+def test_the_engine_calls_the_kernels_within_their_arrays(tmp_path):
+    """Compiled without bounds checks, a kernel indexing off its arrays corrupts memory
+    silently. Compiled with them (``NUMBA_BOUNDSCHECK``, in a cache of its own: numba's
+    cache key ignores the flag), every kernel the engine calls on guarded, coordinated
+    runs (rooms, random headings, a limited radio) raises no ``IndexError``."""
+    code = (
+        "from cslam_game.core import kernels, planning; from cslam_game import SimConfig,"
+        " simulate; planning.KERNEL_MIN = 0; kernels.RUN_MIN = 0;"
+        "base = dict(robots=6, strategy='coordinated', merge_guard=True, max_steps=150);"
+        "runs = [dict(map='maze61', seed=1), dict(map='rooms2', headings='random', seed=2),"
+        " dict(map='map3', comm_range=4, comm_loss=0.3, seed=3, ap=60)];"
+        "results = [simulate(SimConfig(**base, **run)) for run in runs];"
+        "print(all(kernels.loaded(k) for k in ('bfs_to_yellow', 'pairs_reaching', 'packed',"
+        " 'clean_overlap', 'clean_overlaps')), sum(len(r.merges) for r in results))"
+    )
+    env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(tmp_path))
+    env.pop("CSLAM_NO_NUMBA", None)
+    done = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    loaded, merges = done.stdout.split()
+    assert loaded == "True" and int(merges) > 0

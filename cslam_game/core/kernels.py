@@ -10,8 +10,10 @@ import of numba, paid only by runs that use a kernel).
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
+import time
 import types
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -43,15 +45,19 @@ def compiled(name: str):
 
 @contextmanager
 def _cache_lock() -> Iterator[None]:
-    """Hold the kernels' cache lock while numba compiles or loads them (``_warm`` makes
-    every signature the engine passes; the tests check no other is ever compiled).
+    """Hold this install's cache lock while numba compiles or loads a kernel (``_warm``
+    makes every signature the engine passes; the tests check no other is ever compiled).
 
     numba's cache is not safe for processes that write it at once (numba issue 4807):
-    a data file can end up listed under another signature's key, and a process that
-    loads it crashes (measured: "munmap_chunk(): invalid pointer"). A sweep's workers
-    and the test suite start processes together, on a fresh install with a cold cache.
-    One lock per user (``CACHE_LOCK``), released by the system if its holder dies;
-    without ``fcntl`` (Windows) or a writable temporary folder, no lock.
+    a save reads the signature index, takes the first free data-file number and writes
+    the index back, so two processes can list different signatures under one data file,
+    and a process that loads it runs code built for other argument types. A sweep's
+    workers and the test suite start processes together on a fresh install's cold cache.
+    One lock per user and install (``CACHE_LOCK``: installs keep their caches apart),
+    released by the system if its holder dies. A holder that is stopped (Ctrl-Z) or
+    stuck is waited for ``LOCK_WAIT_S`` at most, then the kernel loads without the lock
+    (the race is rare; waiting forever is not). Without ``fcntl`` (Windows) or a
+    writable temporary folder, no lock.
     """
     try:
         import fcntl
@@ -61,23 +67,40 @@ def _cache_lock() -> Iterator[None]:
         yield
         return
     with handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
+        deadline = time.monotonic() + LOCK_WAIT_S
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() >= deadline:
+                    break  # (go on unlocked)
+                time.sleep(LOCK_POLL_S)
         yield
 
 
-#: the file ``_cache_lock`` locks
+#: the file ``_cache_lock`` locks: per user and per install (the folder of this module)
 CACHE_LOCK = os.path.join(
-    tempfile.gettempdir(), f"cslam-game-kernels-{getattr(os, 'getuid', lambda: 0)()}.lock"
+    tempfile.gettempdir(),
+    "cslam-game-kernels-{}-{}.lock".format(
+        getattr(os, "getuid", lambda: 0)(),
+        hashlib.sha256(os.path.dirname(os.path.abspath(__file__)).encode()).hexdigest()[:12],
+    ),
 )
+#: seconds a process waits for another one's lock at most (a cold compile of every kernel
+#: takes 5-30 s on a loaded 2-core machine), and how often it looks again
+LOCK_WAIT_S = 120.0
+LOCK_POLL_S = 0.05
 
 
 def _warm(name: str, kernel) -> None:
     """Call ``kernel`` once on tiny inputs of each type the engine passes it, so numba
     reads its cache (or compiles) now, at a run's start, and not within some step
     (0.1-0.3 s a kernel): ``loaded`` then means a call costs microseconds."""
-    if name == "bfs_to_yellow":
-        one = np.zeros(1, np.int64)
-        kernel(np.zeros(9, np.uint8), 3, one + 4, one)
+    if name == "bfs_to_yellow":  # a padded grid as ``padded_flat`` makes: walls all round
+        blocked, one = np.ones(9, np.uint8), np.zeros(1, np.int64)
+        blocked[4] = 0  # (the search reads no bounds: an unwalled grid ran off its arrays)
+        kernel(blocked, 3, one + 4, one + 4)
     elif name == "packed":
         kernel(np.zeros((1, 4), np.int8), 4)
     elif name == "pairs_reaching":
