@@ -219,51 +219,106 @@ def test_kernels_are_ready_for_every_call_a_run_makes(monkeypatch):
     assert {name: set(kernels.compiled(name).signatures) for name in names} == ready
 
 
-def load_while_locked(tmp_path, hold_s: float, wait_s: float | None = None) -> list[str]:
-    """A child process loads a kernel while this one holds the kernels' cache lock for
-    ``hold_s`` seconds (``wait_s``: the child's ``LOCK_WAIT_S``); the child prints whether
-    the mark written just before the release existed once its kernel was loaded."""
+#: a child process that loads kernels ``sys.argv[2:]`` and prints, per kernel, whether
+#: ``sys.argv[1]`` (the parent's mark of its release) existed once the kernel's build
+#: began (under the lock), and how long it waited for it (the first: from the start;
+#: the others: since the kernel before was ready)
+LOADER = """
+import json, pathlib, sys, time
+import numba  # (before the ready line: what the parent times is the lock)
+from cslam_game.core import kernels
+WAIT
+mark, began, ready, jit, warm = pathlib.Path(sys.argv[1]), [], [], kernels._jit, kernels._warm
+def watched_jit(njit, kernel):
+    began.append((mark.exists(), time.monotonic()))
+    return jit(njit, kernel)
+def watched_warm(name, kernel):
+    warm(name, kernel)
+    ready.append(time.monotonic())
+kernels._jit, kernels._warm = watched_jit, watched_warm
+print(kernels.cache_lock_path(), flush=True)
+start = time.monotonic()
+for name in sys.argv[2:]:
+    kernels.compiled(name)
+after = [start] + ready[:-1]
+print(json.dumps([[seen, at - since] for (seen, at), since in zip(began, after)]))
+"""
+
+
+def load_while_locked(tmp_path, names, hold_s: float, wait_s: float | None = None):
+    """A child loads kernels ``names`` while this process holds the kernels' cache lock
+    for ``hold_s`` seconds (``wait_s``: the child's ``LOCK_WAIT_S``); per kernel, (was
+    the lock released when its build began, seconds it waited). The child's caches are
+    its own (a cold compile, not the install's cache written without the real lock)."""
     import fcntl
+    import json
     import time
 
     mark = tmp_path / "released"
-    code = (
-        "import pathlib, sys; from cslam_game.core import kernels;"
-        + ("" if wait_s is None else f"kernels.LOCK_WAIT_S = {wait_s};")
-        + "print(kernels.CACHE_LOCK, flush=True); kernels.compiled('packed');"
-        " print(pathlib.Path(sys.argv[1]).exists())"
-    )
-    env = dict(os.environ, TMPDIR=str(tmp_path))
+    code = LOADER.replace("WAIT", "" if wait_s is None else f"kernels.LOCK_WAIT_S = {wait_s}")
+    env = dict(os.environ, TMPDIR=str(tmp_path), NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     env.pop("CSLAM_NO_NUMBA", None)
-    lock = tmp_path / os.path.basename(kernels.CACHE_LOCK)  # (same install and user)
-    with open(lock, "a") as held:
-        fcntl.flock(held, fcntl.LOCK_EX)
-        child = subprocess.Popen(
-            [sys.executable, "-c", code, str(mark)], env=env, stdout=subprocess.PIPE, text=True
-        )
-        assert child.stdout.readline().strip() == str(lock)  # up, numba about to load
-        end = time.monotonic() + hold_s
-        while time.monotonic() < end and child.poll() is None:
-            time.sleep(0.05)
-        mark.touch()
-    out, _ = child.communicate(timeout=120)
+    lock = tmp_path / os.path.basename(kernels.cache_lock_path())  # (same install, user)
+    child = None
+    try:
+        with open(lock, "a") as held:
+            fcntl.flock(held, fcntl.LOCK_EX)
+            child = subprocess.Popen(
+                [sys.executable, "-c", code, str(mark), *names],
+                env=env, stdout=subprocess.PIPE, text=True,
+            )  # fmt: skip
+            assert child.stdout.readline().strip() == str(lock)  # up, about to load
+            end = time.monotonic() + hold_s
+            while time.monotonic() < end and child.poll() is None:
+                time.sleep(0.05)
+            mark.touch()
+        out, _ = child.communicate(timeout=300)
+    finally:
+        if child is not None and child.poll() is None:
+            child.kill()
     assert child.returncode == 0
-    return out.split()
+    return [tuple(row) for row in json.loads(out)]
 
 
-def test_a_process_loads_kernels_only_while_no_other_one_does(tmp_path):
-    """numba's cache breaks when processes write it at once (a data file listed under
-    another signature's key; the process that loads it runs the wrong code): a process
-    loading a kernel waits while another holds the kernels' cache lock, and goes on
-    once it is released (it finds the mark written just before the release)."""
-    # (a process that did not wait loads a cached kernel in ~1 s)
-    assert load_while_locked(tmp_path, hold_s=3) == ["True"]
+def test_a_process_builds_kernels_only_while_no_other_one_does(tmp_path):
+    """numba's cache breaks when processes save it at once (a data file listed under
+    another signature; the process that loads it runs the wrong code): a kernel's build
+    waits while another process holds the cache lock, and begins once it is released."""
+    ((released, _),) = load_while_locked(tmp_path, ["packed"], hold_s=3)
+    assert released  # (without the lock the build begins at once: ms, not 3 s)
 
 
-def test_a_stopped_lock_holder_delays_kernels_but_never_blocks_them(tmp_path):
+def test_a_stopped_lock_holder_delays_a_process_once_and_never_blocks_it(tmp_path):
     """A holder stopped with Ctrl-Z would keep the lock for ever: a process waits for it
-    ``LOCK_WAIT_S`` at most, then loads its kernel without the lock."""
-    assert load_while_locked(tmp_path, hold_s=60, wait_s=1) == ["False"]
+    ``LOCK_WAIT_S`` at most over all its kernels, then builds them unlocked."""
+    first, second = load_while_locked(tmp_path, ["packed", "pairs_reaching"], 60, wait_s=1)
+    assert first[0] is False and first[1] >= 0.9  # waited its second, then went on
+    assert second[0] is False and second[1] < 0.5  # no second wait
+
+
+def test_the_cache_lock_gives_way_where_no_lock_can_be_had(monkeypatch, tmp_path):
+    """A temporary folder without locks (NFS without lockd: ENOLCK), or none usable at
+    all: kernels load unlocked rather than the run failing."""
+    import errno
+    import fcntl
+    import tempfile
+
+    def no_locks(*args):
+        raise OSError(errno.ENOLCK, "No locks available")
+
+    def no_folder():
+        raise FileNotFoundError("No usable temporary directory found")
+
+    monkeypatch.setattr(kernels, "_lock_deadline", [])
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: str(tmp_path))
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    ran = []
+    with kernels._cache_lock():
+        ran.append("no locks")
+    monkeypatch.setattr(tempfile, "gettempdir", no_folder)
+    with kernels._cache_lock():
+        ran.append("no folder")
+    assert ran == ["no locks", "no folder"]
 
 
 def test_every_warming_call_is_valid_input_for_the_plain_twins():

@@ -68,8 +68,9 @@ for _ in range(50):
     got, want = pairs(packed, packed, 4, 3), kernels.pairs_reaching_py(packed, packed, 4, 3)
     if not all(np.array_equal(g, w) for g, w in zip(got, want)):
         wrong.add("pairs_reaching")
-    blocked = np.ones(49, np.uint8)
-    blocked[8:41] = rng.integers(0, 2, 33)
+    walled = np.ones((7, 7), np.uint8)  # (a padded grid: the search reads no bounds)
+    walled[1:-1, 1:-1] = rng.integers(0, 2, (5, 5))
+    blocked = walled.ravel()
     starts, yellow = np.array([24], np.int64), np.flatnonzero(blocked == 0).astype(np.int64)
     blocked[24] = 0
     got = search(blocked, 7, starts, yellow)
@@ -85,7 +86,7 @@ def one_round(processes: int, slow: float, lock: bool) -> tuple[int, list[str]]:
     with tempfile.TemporaryDirectory(prefix="cslam-cache-race-") as folder:
         shutil.copytree(ROOT / "cslam_game", Path(folder) / "cslam_game",
                         ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
-        env = dict(os.environ, PYTHONPATH=folder)
+        env = dict(os.environ, PYTHONPATH=folder, TMPDIR=folder)  # (the lock file goes too)
         env.pop("CSLAM_NO_NUMBA", None)
         started = [
             subprocess.Popen(

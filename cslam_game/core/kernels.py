@@ -43,54 +43,68 @@ def compiled(name: str):
     return _compiled[name]
 
 
+#: seconds a process waits for the kernels' cache lock at most, over all its kernels (a
+#: cold compile of every kernel takes 5-30 s on a loaded 2-core machine), and how often
+#: it looks again; once a wait ran out, the process loads the rest unlocked
+LOCK_WAIT_S = 120.0
+LOCK_POLL_S = 0.05
+_lock_deadline: list[float] = []  # (set at the process's first wait)
+
+
 @contextmanager
 def _cache_lock() -> Iterator[None]:
-    """Hold this install's cache lock while numba compiles or loads a kernel (``_warm``
-    makes every signature the engine passes; the tests check no other is ever compiled).
+    """Hold this install's cache lock while numba compiles or loads a kernel.
 
-    numba's cache is not safe for processes that write it at once (numba issue 4807):
-    a save reads the signature index, takes the first free data-file number and writes
-    the index back, so two processes can list different signatures under one data file,
-    and a process that loads it runs code built for other argument types. A sweep's
-    workers and the test suite start processes together on a fresh install's cold cache.
-    One lock per user and install (``CACHE_LOCK``: installs keep their caches apart),
-    released by the system if its holder dies. A holder that is stopped (Ctrl-Z) or
-    stuck is waited for ``LOCK_WAIT_S`` at most, then the kernel loads without the lock
-    (the race is rare; waiting forever is not). Without ``fcntl`` (Windows) or a
-    writable temporary folder, no lock.
+    numba's cache is not safe for processes that save it at once (open numba issue
+    4807: a data file can be listed under another signature), and a sweep's workers
+    start together on a fresh install's cold cache. Waits ``LOCK_WAIT_S`` at most (a
+    holder stopped with Ctrl-Z would block for ever); without ``fcntl`` (Windows), a
+    writable temporary folder or locks on it, no lock. (``experiments.lock`` refuses
+    a busy folder at once instead: a sweep must not wait for another.)
     """
-    try:
-        import fcntl
-
-        handle = open(CACHE_LOCK, "a")  # noqa: SIM115 (closed below, lock and all)
-    except (ImportError, OSError):
+    handle = _opened_lock()
+    if handle is None:
         yield
         return
     with handle:
-        deadline = time.monotonic() + LOCK_WAIT_S
-        while True:
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                if time.monotonic() >= deadline:
-                    break  # (go on unlocked)
-                time.sleep(LOCK_POLL_S)
+        _acquire(handle)
         yield
 
 
-#: the file ``_cache_lock`` locks: per user and per install (the folder of this module)
-CACHE_LOCK = os.path.join(
-    tempfile.gettempdir(),
-    "cslam-game-kernels-{}-{}.lock".format(
-        getattr(os, "getuid", lambda: 0)(),
-        hashlib.sha256(os.path.dirname(os.path.abspath(__file__)).encode()).hexdigest()[:12],
-    ),
-)
-#: seconds a process waits for another one's lock at most (a cold compile of every kernel
-#: takes 5-30 s on a loaded 2-core machine), and how often it looks again
-LOCK_WAIT_S = 120.0
-LOCK_POLL_S = 0.05
+def _opened_lock():
+    """The lock file opened for appending, or None where it cannot be locked."""
+    try:
+        import fcntl  # noqa: F401 (POSIX only)
+
+        return open(cache_lock_path(), "a")  # (closed by the caller)
+    except (ImportError, OSError):
+        return None
+
+
+def _acquire(handle) -> bool:
+    """Lock ``handle``, waiting until the process's deadline; False: went on unlocked."""
+    import fcntl
+
+    if not _lock_deadline:
+        _lock_deadline.append(time.monotonic() + LOCK_WAIT_S)
+    while True:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            if time.monotonic() >= _lock_deadline[0]:
+                return False
+            time.sleep(LOCK_POLL_S)
+        except OSError:  # a folder without locks (NFS without lockd, Lustre): none
+            return False
+
+
+def cache_lock_path() -> str:
+    """The file ``_cache_lock`` locks: one per user and install (its caches are apart)."""
+    install = os.path.dirname(os.path.realpath(__file__))
+    tag = hashlib.sha256(install.encode()).hexdigest()[:12]
+    uid = getattr(os, "getuid", lambda: 0)()
+    return os.path.join(tempfile.gettempdir(), f"cslam-game-kernels-{uid}-{tag}.lock")
 
 
 def _warm(name: str, kernel) -> None:
