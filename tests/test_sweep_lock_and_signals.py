@@ -353,3 +353,36 @@ def test_a_stopped_pool_ends_even_when_a_worker_will_not(monkeypatch):
         pass
     assert time.monotonic() - t0 < 15
     assert executors.mp.active_children() == []
+
+
+def _report_handlers(queue) -> None:
+    """(SIGTERM at its default, SIGINT ignored) in this process."""
+    term, interrupt = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
+    queue.put((term == signal.SIG_DFL, interrupt == signal.SIG_IGN))
+
+
+def test_a_forked_child_starts_without_its_parents_signal_handlers():
+    """A worker the pool starts in place of one that ended can be hit by the pool's
+    terminate before its initializer sets its handlers: with the parent's SIGTERM
+    handler (a command's, which raises) it printed a traceback while starting. From the
+    fork on, SIGTERM ends a child at once and Ctrl-C is left to the parent."""
+    import multiprocessing as mp
+
+    import cslam_game.experiments.executors  # noqa: F401 (registers the fork hook)
+
+    def raising(signum, frame):
+        raise RuntimeError("the parent's handler")
+
+    old = signal.signal(signal.SIGTERM, raising), signal.getsignal(signal.SIGINT)
+    try:
+        ctx = mp.get_context("fork")
+        queue = ctx.Queue()
+        child = ctx.Process(target=_report_handlers, args=(queue,))
+        child.start()
+        got = queue.get(timeout=30)
+        child.join(30)
+    finally:
+        signal.signal(signal.SIGTERM, old[0])
+        signal.signal(signal.SIGINT, old[1])
+    assert got == (True, True)
+    assert signal.getsignal(signal.SIGTERM) is old[0]  # the parent's own are untouched

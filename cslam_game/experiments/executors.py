@@ -129,6 +129,20 @@ def _leave(signum, frame) -> None:
 _IN_RUN = False
 
 
+def _quiet_child() -> None:
+    """Just after a fork: SIGTERM ends the child at once and Ctrl-C is the parent's,
+    until the worker's initializer sets its own handlers. The parent's handlers, which
+    fork copies, would raise in the child's start-up: a worker the pool starts in place
+    of one that ended, hit by the pool's terminate before its initializer ran, printed
+    "Process ForkPoolWorker-3: Traceback" on a stopped sweep."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_quiet_child)
+
+
 def _die_with_parent(parent: int) -> None:
     """Ask the kernel for SIGKILL when the parent dies (Linux; elsewhere a no-op)."""
     if not sys.platform.startswith("linux"):
