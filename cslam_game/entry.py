@@ -10,6 +10,7 @@ in that moment stops it the same way (exit 143); the command then sets its own.
 from __future__ import annotations
 
 import importlib
+import os
 import signal
 import sys
 
@@ -25,7 +26,7 @@ def game() -> int:
 
 
 def _run(module: str, name: str) -> int:
-    before = signal.signal(signal.SIGTERM, terminate)
+    before = on_sigterm()
     try:
         main = importlib.import_module(module).main
     except (KeyboardInterrupt, Terminated) as caught:
@@ -40,9 +41,31 @@ class Terminated(BaseException):
     ``KeyboardInterrupt`` is: no ``except Exception`` on the way may swallow it."""
 
 
+def on_sigterm():
+    """Make SIGTERM stop this process's command (``terminate``); the handler before."""
+    global _owner
+    _owner = os.getpid()
+    return signal.signal(signal.SIGTERM, terminate)
+
+
+#: the process that set ``terminate`` (``on_sigterm``)
+_owner = 0
+
+
 def terminate(signum, frame) -> None:
-    """A SIGTERM handler: stop the way Ctrl-C does (the commands report it, exit 143)."""
+    """A SIGTERM handler: stop the way Ctrl-C does (the commands report it, exit 143).
+
+    A child forked since exits at once (``leave_if_forked``)."""
+    leave_if_forked(_owner, signum)
     raise Terminated
+
+
+def leave_if_forked(owner: int, signum: int) -> None:
+    """In a child forked since process ``owner`` set a signal handler, exit at once: it
+    inherits the handler but not the command (a pool's worker still starting, where
+    Python's own start-up code would print the handler's exception as a traceback)."""
+    if owner and os.getpid() != owner:
+        os._exit(128 + signum)
 
 
 def interrupt_within(err: BaseException) -> BaseException | None:

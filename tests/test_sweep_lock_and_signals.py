@@ -355,34 +355,55 @@ def test_a_stopped_pool_ends_even_when_a_worker_will_not(monkeypatch):
     assert executors.mp.active_children() == []
 
 
-def _report_handlers(queue) -> None:
-    """(SIGTERM at its default, SIGINT ignored) in this process."""
-    term, interrupt = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
-    queue.put((term == signal.SIG_DFL, interrupt == signal.SIG_IGN))
+def _report_interrupt(queue) -> None:
+    """Is SIGINT ignored in this process?"""
+    queue.put(signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
 
 
-def test_a_forked_child_starts_without_its_parents_signal_handlers():
-    """A worker the pool starts in place of one that ended can be hit by the pool's
-    terminate before its initializer sets its handlers: with the parent's SIGTERM
-    handler (a command's, which raises) it printed a traceback while starting. From the
-    fork on, SIGTERM ends a child at once and Ctrl-C is left to the parent."""
+def test_a_forked_child_leaves_ctrl_c_to_its_parent():
+    """A worker the pool starts in place of one that ended can be hit by a Ctrl-C to the
+    group before its initializer ignores it: with the parent's handler it printed a
+    traceback while starting. From the fork on, a child ignores Ctrl-C."""
     import multiprocessing as mp
 
     import cslam_game.experiments.executors  # noqa: F401 (registers the fork hook)
 
-    def raising(signum, frame):
-        raise RuntimeError("the parent's handler")
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_report_interrupt, args=(queue,))
+    child.start()
+    ignored = queue.get(timeout=30)
+    child.join(30)
+    assert ignored is True
+    assert signal.getsignal(signal.SIGINT) != signal.SIG_IGN  # the parent's stays
 
-    old = signal.signal(signal.SIGTERM, raising), signal.getsignal(signal.SIGINT)
+
+def _exit_of_a_forked_child_sent_sigterm() -> int:
+    """Fork; the child sends itself SIGTERM (and never returns into pytest); its status."""
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)
+        finally:
+            os._exit(1)
+    _, status = os.waitpid(pid, 0)
+    return os.WEXITSTATUS(status) if os.WIFEXITED(status) else -1
+
+
+def test_a_child_forked_under_a_commands_sigterm_handler_exits_quietly_on_sigterm():
+    """Python's own fork hooks run in a new pool worker before any hook of ours can
+    reset its handlers; a SIGTERM there ran the command's handler (``cslam``'s, or a
+    sweep's ``Stop``), whose exception printed a traceback ("Process ForkPoolWorker-3:
+    Traceback ... _bootstrap"). In a child forked since the handler was set, either
+    exits at once with 143 instead."""
+    from cslam_game import entry
+    from cslam_game.cli.interrupt import Stop
+
+    before = entry.on_sigterm()
     try:
-        ctx = mp.get_context("fork")
-        queue = ctx.Queue()
-        child = ctx.Process(target=_report_handlers, args=(queue,))
-        child.start()
-        got = queue.get(timeout=30)
-        child.join(30)
+        assert _exit_of_a_forked_child_sent_sigterm() == 128 + signal.SIGTERM
     finally:
-        signal.signal(signal.SIGTERM, old[0])
-        signal.signal(signal.SIGINT, old[1])
-    assert got == (True, True)
-    assert signal.getsignal(signal.SIGTERM) is old[0]  # the parent's own are untouched
+        signal.signal(signal.SIGTERM, before)
+    with Stop(at_once=True):
+        assert _exit_of_a_forked_child_sent_sigterm() == 128 + signal.SIGTERM

@@ -8,7 +8,7 @@ import signal
 import sys
 import threading
 
-from ..entry import Terminated, stopped_by, terminate
+from ..entry import Terminated, on_sigterm, stopped_by
 from ..errors import CslamError
 from . import experiment, maps, run
 from .options import OneLineParser as _Parser
@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     if extra:  # the sub-command's own error, pointing at its own --help
         args.parser.error(f"unrecognized arguments: {' '.join(extra)}")
     main_thread = threading.current_thread() is threading.main_thread()  # (signals need it)
-    before = signal.signal(signal.SIGTERM, terminate) if main_thread else None
+    before = on_sigterm() if main_thread else None
     try:  # (a command's own ``Stop`` overrides that handler while it works)
         return int(args.func(args) or 0)
     except CslamError as err:

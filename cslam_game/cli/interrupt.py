@@ -8,8 +8,11 @@ row written so far stays in results.csv.
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
+
+from ..entry import leave_if_forked
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -22,6 +25,7 @@ class Stop:
         self.at_once = at_once
         self.signum: int | None = None
         self._old: dict[int, object] = {}
+        self._pid = 0  #: the process that set the handlers
 
     @property
     def requested(self) -> bool:
@@ -33,6 +37,7 @@ class Stop:
         return 128 + (self.signum or signal.SIGINT)
 
     def _handle(self, signum, frame) -> None:
+        leave_if_forked(self._pid, signum)
         again = self.signum is not None
         self.signum = signum
         if self.at_once or again:
@@ -40,6 +45,7 @@ class Stop:
 
     def __enter__(self) -> Stop:
         if threading.current_thread() is threading.main_thread():  # signals need it
+            self._pid = os.getpid()
             for sig in SIGNALS:
                 self._old[sig] = signal.signal(sig, self._handle)
         return self

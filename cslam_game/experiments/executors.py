@@ -130,12 +130,10 @@ _IN_RUN = False
 
 
 def _quiet_child() -> None:
-    """Just after a fork: SIGTERM ends the child at once and Ctrl-C is the parent's,
-    until the worker's initializer sets its own handlers. The parent's handlers, which
-    fork copies, would raise in the child's start-up: a worker the pool starts in place
-    of one that ended, hit by the pool's terminate before its initializer ran, printed
-    "Process ForkPoolWorker-3: Traceback" on a stopped sweep."""
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    """Just after a fork, Ctrl-C is the parent's (as in a worker, whose initializer has
+    not run yet): fork copies the parent's handler, and a Ctrl-C to the group reaching a
+    worker still starting printed its traceback. (SIGTERM: ``entry.terminate`` exits at
+    once in a child, even within Python's own fork hooks, which run before this one.)"""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..cli.paths import check_out_file
-from ..entry import Terminated, stopped_by, terminate
+from ..entry import Terminated, on_sigterm, stopped_by
 from ..errors import CslamError
 from ..files import temp_beside
 from . import controls, layout, modes
@@ -148,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
             os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
             # before SDL starts: it takes SIGTERM for itself only where none is set, and
             # headless nobody reads the quit event it would post (the run went on)
-            signal.signal(signal.SIGTERM, terminate)
+            on_sigterm()
         from ..cli.options import config_from_args
 
         config = config_from_args(args)
