@@ -368,14 +368,18 @@ def test_a_forked_child_leaves_ctrl_c_to_its_parent():
 
     import cslam_game.experiments.executors  # noqa: F401 (registers the fork hook)
 
-    ctx = mp.get_context("fork")
-    queue = ctx.Queue()
-    child = ctx.Process(target=_report_interrupt, args=(queue,))
-    child.start()
-    ignored = queue.get(timeout=30)
-    child.join(30)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)  # (CI may ignore it)
+    try:
+        ctx = mp.get_context("fork")
+        queue = ctx.Queue()
+        child = ctx.Process(target=_report_interrupt, args=(queue,))
+        child.start()
+        ignored = queue.get(timeout=30)
+        child.join(30)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the parent's
+    finally:
+        signal.signal(signal.SIGINT, before)
     assert ignored is True
-    assert signal.getsignal(signal.SIGINT) != signal.SIG_IGN  # the parent's stays
 
 
 def _exit_of_a_forked_child_sent_sigterm() -> int:
